@@ -1,0 +1,54 @@
+//! # wlmap-cli
+//!
+//! The `wlmap` command line: parses arguments, calls the library crates, prints results.
+//! No science lives here. Every failure is reported as a one-line `error: …` message on
+//! standard error with a non-zero exit status, and outputs are written atomically (temporary
+//! file + rename), so a failed command leaves no partial file behind.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+mod commands;
+
+/// Weak-lensing mass mapping and cluster detection.
+#[derive(Debug, Parser)]
+#[command(name = "wlmap", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {}
+
+/// Runs the command line and maps errors to a one-line message and exit status 1
+/// (2 for argument errors, as clap does).
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", format_error(&e));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The error chain on one line: `outer: cause: root cause`.
+fn format_error(e: &anyhow::Error) -> String {
+    e.chain()
+        .map(|c| c.to_string())
+        .collect::<Vec<_>>()
+        .join(": ")
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {}
+}
