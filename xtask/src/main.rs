@@ -1,7 +1,122 @@
-//! `cargo xtask …`: developer and study tasks (compare, bench). Holds no science: it builds
-//! the release binary and runs it, or runs the benchmark harness.
+//! `cargo xtask …`: developer and study tasks. Holds no science: it builds the release binary
+//! and runs it (`compare`), or runs the benchmark programs of the crates (`bench`).
+//!
+//! - `cargo xtask compare [--preset quick|paper | --config FILE] [--out DIR] [--threads N]`:
+//!   builds `wlmap` in release mode, runs the study, merges it and writes the report; prints
+//!   where the report is.
+//! - `cargo xtask bench`: runs every crate's benchmark example in release mode, one thread.
 
-fn main() -> anyhow::Result<()> {
+use anyhow::{bail, Context, Result};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    anyhow::bail!("unknown xtask {:?}; available: (none yet)", args);
+    match args.first().map(String::as_str) {
+        Some("compare") => compare(&args[1..]),
+        Some("bench") => bench(&args[1..]),
+        Some("-h") | Some("--help") | None => {
+            println!("usage: cargo xtask compare [--preset quick|paper | --config FILE] [--out DIR] [--threads N]");
+            println!("       cargo xtask bench");
+            Ok(())
+        }
+        Some(other) => bail!("unknown xtask `{other}` (available: compare, bench)"),
+    }
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_path_buf()
+}
+
+fn cargo() -> Command {
+    let mut c = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    c.current_dir(root());
+    c
+}
+
+fn run(mut c: Command, what: &str) -> Result<()> {
+    let status = c
+        .status()
+        .with_context(|| format!("could not start {what}"))?;
+    if !status.success() {
+        bail!("{what} failed ({status})");
+    }
+    Ok(())
+}
+
+fn compare(args: &[String]) -> Result<()> {
+    let mut source = vec!["--preset".to_string(), "quick".to_string()];
+    let mut out: Option<PathBuf> = None;
+    let mut threads: Option<String> = None;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let mut value = || {
+            it.next()
+                .cloned()
+                .with_context(|| format!("{a} needs a value"))
+        };
+        match a.as_str() {
+            "--preset" => source = vec!["--preset".into(), value()?],
+            "--config" => source = vec!["--config".into(), value()?],
+            "--out" => out = Some(PathBuf::from(value()?)),
+            "--threads" => threads = Some(value()?),
+            other => bail!("unknown option `{other}` for compare"),
+        }
+    }
+    let name = if source[0] == "--preset" {
+        source[1].clone()
+    } else {
+        Path::new(&source[1])
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_else(|| "study".into())
+    };
+    let out = out.unwrap_or_else(|| root().join("results").join(&name));
+    eprintln!("[xtask] building wlmap (release)…");
+    let mut b = cargo();
+    b.args(["build", "--release", "--quiet", "-p", "wlmap"]);
+    run(b, "cargo build --release")?;
+    let exe = root().join("target").join("release").join("wlmap");
+    if let Some(parent) = out.parent() {
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("cannot create {}", parent.display()))?;
+    }
+    let mut s = Command::new(&exe);
+    s.arg("study").args(&source).arg("--out").arg(&out);
+    if let Some(t) = &threads {
+        s.args(["--threads", t]);
+    }
+    run(s, "wlmap study")?;
+    let mut m = Command::new(&exe);
+    m.arg("merge").arg(&out);
+    run(m, "wlmap merge")?;
+    let mut r = Command::new(&exe);
+    r.arg("report").arg(&out);
+    run(r, "wlmap report")?;
+    println!("report: {}", out.join("report.md").display());
+    Ok(())
+}
+
+fn bench(args: &[String]) -> Result<()> {
+    if !args.is_empty() {
+        bail!("bench takes no options");
+    }
+    let benches = [
+        ("wlmap-ks", "bench_ks"),
+        ("wlmap-wiener", "bench_wiener"),
+        ("wlmap-mrlens", "bench_mrlens"),
+        ("wlmap-glimpse", "bench_glimpse"),
+        ("wlmap-detect", "clumpfind_speed"),
+    ];
+    for (pkg, ex) in benches {
+        eprintln!("[xtask] {pkg} / {ex}");
+        let mut c = cargo();
+        c.args(["run", "--release", "--quiet", "-p", pkg, "--example", ex]);
+        c.env("RAYON_NUM_THREADS", "1");
+        run(c, &format!("{pkg} example {ex}"))?;
+    }
+    Ok(())
 }

@@ -19,7 +19,22 @@ struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// Simulate the shear of a cluster field (FITS shear file).
+    Simulate(commands::simulate::SimulateArgs),
+    /// Reconstruct a mass map from a shear file.
+    Reconstruct(commands::reconstruct::ReconstructArgs),
+    /// List methods and detectors with their parameters.
+    Methods(commands::reconstruct::MethodsArgs),
+    /// Detect clusters in a reconstructed map (CSV catalogue).
+    Detect(commands::detect::DetectArgs),
+    /// Run a detection study (or a shard of it).
+    Study(commands::study::StudyArgs),
+    /// Merge the task files of a study into results.json.
+    Merge(commands::study::MergeArgs),
+    /// Write the report (tables, figures, report.md) of a merged study.
+    Report(commands::study::ReportArgs),
+}
 
 /// Runs the command line and maps errors to a one-line message and exit status 1
 /// (2 for argument errors, as clap does).
@@ -50,5 +65,13 @@ fn format_error(e: &anyhow::Error) -> String {
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {}
+    match cli.command {
+        Command::Simulate(a) => commands::simulate::run(a),
+        Command::Reconstruct(a) => commands::reconstruct::run(a),
+        Command::Methods(a) => commands::reconstruct::run_methods(a),
+        Command::Detect(a) => commands::detect::run(a),
+        Command::Study(a) => commands::study::run(a),
+        Command::Merge(a) => commands::study::run_merge(a),
+        Command::Report(a) => commands::study::run_report(a),
+    }
 }

@@ -1,1 +1,6 @@
 //! One module per subcommand.
+
+pub mod detect;
+pub mod reconstruct;
+pub mod simulate;
+pub mod study;

@@ -1,0 +1,377 @@
+//! The paper's MRLens detector (`study.md` §1.1, 2D): CLFIND on the support-connected κ map.
+
+use crate::clumps_detector::check_common;
+use crate::detector::{check_planes, clumpfind_planes, default_min_pix, detections_from_clumps};
+use crate::{support_mask, ClumpFindParams, Detection, Detector, Levels, Variant};
+use serde::{Deserialize, Serialize};
+use wlmap_core::{Documented, Error, ParamDoc, Reconstruction, Result};
+
+/// Parameters of [`SupportClumps`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SupportClumpsParams {
+    /// κ_floor of κ_lim = min(κ_floor, κ_min/2); the paper's 3×10⁻³.
+    pub kappa_floor: f64,
+    /// Level spacing ΔT in κ; `None` (default) = (κ_max − κ_lim)/`n_levels`.
+    pub delta: Option<f64>,
+    /// Number of level intervals between κ_lim and the map maximum when `delta` is unset:
+    /// default 30, the middle of the 20–40 levels of `clumpfind.md` §11 (MRLens maps are
+    /// denoised, so their pixel σ is not the shape-noise σ and "ΔT ≈ 2σ" is not available).
+    pub n_levels: usize,
+    /// Minimum clump size; `None` (default) = 20 pixels in 2D, 6 voxels in 3D
+    /// (`clumpfind.md` §11, Williams' IDL defaults; the paper does not give its value).
+    pub min_pix: Option<usize>,
+    /// Split rule; default [`Variant::Idl`] (`clumpfind.md` §11).
+    pub variant: Variant,
+    /// Connectivity of the support growth and of CLFIND; `None` = 8 in 2D, 26 in 3D.
+    pub connectivity: Option<u32>,
+}
+
+impl Default for SupportClumpsParams {
+    fn default() -> Self {
+        SupportClumpsParams {
+            kappa_floor: 3e-3,
+            delta: None,
+            n_levels: 30,
+            min_pix: None,
+            variant: Variant::Idl,
+            connectivity: None,
+        }
+    }
+}
+
+impl SupportClumpsParams {
+    /// Checks the ranges: `kappa_floor` finite > 0, `delta` finite > 0 when set,
+    /// `1 ≤ n_levels ≤ 10⁷`, `min_pix ≥ 1` when set, `connectivity ∈ {4, 8, 6, 18, 26}`.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.kappa_floor.is_finite() && self.kappa_floor > 0.0) {
+            return Err(Error::param(
+                "kappa_floor",
+                self.kappa_floor,
+                "must be finite and > 0 (κ units)",
+            ));
+        }
+        if let Some(d) = self.delta {
+            if !(d.is_finite() && d > 0.0) {
+                return Err(Error::param("delta", d, "must be finite and > 0 (κ units)"));
+            }
+        }
+        if !(1..=crate::MAX_LEVELS).contains(&self.n_levels) {
+            return Err(Error::param(
+                "n_levels",
+                self.n_levels,
+                "must be in 1 … 10^7",
+            ));
+        }
+        check_common(self.min_pix, self.connectivity)
+    }
+}
+
+impl Documented for SupportClumpsParams {
+    fn parameter_docs() -> Vec<ParamDoc> {
+        let d = SupportClumpsParams::default();
+        vec![
+            ParamDoc {
+                name: "kappa_floor",
+                default: d.kappa_floor.to_string(),
+                unit: "",
+                help:
+                    "κ_lim = min(kappa_floor, κ_min/2), κ_min over support pixels with κ > 0 (> 0)",
+            },
+            ParamDoc {
+                name: "delta",
+                default: "auto".into(),
+                unit: "",
+                help: "CLFIND level spacing in κ (> 0); auto = (κ_max − κ_lim)/n_levels",
+            },
+            ParamDoc {
+                name: "n_levels",
+                default: d.n_levels.to_string(),
+                unit: "",
+                help: "level intervals between κ_lim and κ_max when delta is auto (1 … 10^7)",
+            },
+            ParamDoc {
+                name: "min_pix",
+                default: "auto".into(),
+                unit: "pixels",
+                help: "minimum clump size (≥ 1); auto = 20 in 2D, 6 in 3D",
+            },
+            ParamDoc {
+                name: "variant",
+                default: "idl".into(),
+                unit: "",
+                help: "CLFIND split rule: idl (nearest peak) or apj (friends of friends)",
+            },
+            ParamDoc {
+                name: "connectivity",
+                default: "auto".into(),
+                unit: "",
+                help: "4 or 8 (2D), 6, 18 or 26 (3D); auto = 8 / 26",
+            },
+        ]
+    }
+}
+
+/// CLFIND on the support-connected κ map (`study.md` §1.1, steps 1–4; [`support_mask`]),
+/// registry name `"support-clumps"`. Needs `rec.support` of the map's shape. Peak position =
+/// κ-weighted centroid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SupportClumps {
+    params: SupportClumpsParams,
+}
+
+impl SupportClumps {
+    /// A detector with validated parameters.
+    pub fn new(params: SupportClumpsParams) -> Result<Self> {
+        params.validate()?;
+        Ok(SupportClumps { params })
+    }
+
+    /// The parameters in force.
+    pub fn params(&self) -> &SupportClumpsParams {
+        &self.params
+    }
+}
+
+impl Documented for SupportClumps {
+    fn parameter_docs() -> Vec<ParamDoc> {
+        SupportClumpsParams::parameter_docs()
+    }
+}
+
+impl Detector for SupportClumps {
+    fn name(&self) -> &str {
+        "support-clumps"
+    }
+
+    fn parameters(&self) -> Vec<(String, String)> {
+        let p = &self.params;
+        vec![
+            ("kappa_floor".into(), p.kappa_floor.to_string()),
+            (
+                "delta".into(),
+                p.delta.map_or("auto".into(), |d| d.to_string()),
+            ),
+            ("n_levels".into(), p.n_levels.to_string()),
+            (
+                "min_pix".into(),
+                p.min_pix.map_or("auto".into(), |m| m.to_string()),
+            ),
+            ("variant".into(), variant_name(p.variant).into()),
+            (
+                "connectivity".into(),
+                p.connectivity.map_or("auto".into(), |c| c.to_string()),
+            ),
+        ]
+    }
+
+    fn detect(&self, rec: &Reconstruction) -> Result<Vec<Detection>> {
+        check_planes(rec)?;
+        let support = rec.support.as_ref().ok_or_else(|| {
+            Error::InvalidData(
+                "support-clumps needs a reconstruction with a multiresolution support \
+                 (rec.support); use `clumps` or `snr-clumps` for methods without one"
+                    .into(),
+            )
+        })?;
+        let p = &self.params;
+        let Some(mask) = support_mask(
+            rec.map.view(),
+            support.view(),
+            p.kappa_floor,
+            p.connectivity,
+        )?
+        else {
+            return Ok(Vec::new());
+        };
+        let kappa_max = mask
+            .masked
+            .iter()
+            .filter(|v| v.is_finite())
+            .fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+        let delta = p
+            .delta
+            .unwrap_or((kappa_max - mask.kappa_lim) / p.n_levels as f64);
+        let levels = if delta > 0.0 && delta.is_finite() {
+            Levels::Linear {
+                tlow: mask.kappa_lim,
+                delta,
+            }
+        } else {
+            // κ_max = κ_lim: a single level.
+            Levels::Explicit(vec![mask.kappa_lim])
+        };
+        let mut params =
+            ClumpFindParams::new(levels, p.min_pix.unwrap_or(default_min_pix(rec.n_planes())));
+        params.variant = p.variant;
+        params.connectivity = p.connectivity;
+        let result = clumpfind_planes(&rec.map, Some(&mask.keep), &params)?;
+        Ok(detections_from_clumps(&result, rec))
+    }
+}
+
+pub(crate) fn variant_name(v: Variant) -> &'static str {
+    match v {
+        Variant::Apj => "apj",
+        Variant::Idl => "idl",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ndarray::Array3;
+    use wlmap_core::{Plane, Quantity};
+
+    fn kappa_rec(with_support: bool) -> Reconstruction {
+        // Two κ bumps; only the first is in the support. A weak positive background of
+        // 2.9e-3 everywhere (below κ_lim = 3e-3) keeps the bumps apart.
+        let map = Array3::from_shape_fn((1, 32, 32), |(_, y, x)| {
+            let g = |x0: f64, y0: f64, a: f64| {
+                let r2 = (x as f64 - x0).powi(2) + (y as f64 - y0).powi(2);
+                a * (-r2 / (2.0 * 2.0 * 2.0)).exp()
+            };
+            2.9e-3 + g(10.0, 12.0, 0.05) + g(26.0, 26.0, 0.04)
+        });
+        let mut rec = Reconstruction::new(
+            Quantity::Convergence,
+            vec![Plane {
+                z_lo: 0.0,
+                z_hi: 3.0,
+            }],
+            map,
+        );
+        if with_support {
+            let mut s = Array3::from_elem((1, 32, 32), false);
+            for y in 11..14 {
+                for x in 9..12 {
+                    s[[0, y, x]] = true;
+                }
+            }
+            rec.support = Some(s);
+        }
+        rec
+    }
+
+    #[test]
+    fn only_support_connected_bumps_are_detected() {
+        let d = SupportClumps::new(SupportClumpsParams::default()).unwrap();
+        let found = d.detect(&kappa_rec(true)).unwrap();
+        assert_eq!(found.len(), 1);
+        let f = &found[0];
+        // The clump is the pixels of bump 1 with g ≥ 1e-4 (κ ≥ κ_lim = 3e-3 over the 2.9e-3
+        // background), symmetric about (10, 12). Bump 2's tail there is ≲ 0.04 e^{−196/8}
+        // ≈ 1e-12, shifting the centroid by ≲ 1e-12 × 10 px / Σκ (≈ 1.7): far below 1e-9.
+        assert!((f.x - 10.0).abs() < 1e-9 && (f.y - 12.0).abs() < 1e-9);
+        assert!(f.plane.is_none() && f.z.is_none());
+        assert!((f.peak - (0.05 + 2.9e-3)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn clfind_on_the_hand_built_mask_gives_the_hand_worked_clumps() {
+        // Step 4 on the fixture of `support_mask` (κ in 10⁻³ below): kept pixels
+        // {(3,1) 10, (2,1) 8, (1,2) 4, (2,2) 3, (0,3) 5} and {(4,5) 7, (5,4) 6, (5,5) 3.5};
+        // ΔT = (10 − 3)/30 separates every distinct value. Descending: (3,1) starts A; (2,1)
+        // joins A; (4,5) starts B; (5,4) joins B; (0,3) starts C (its neighbour (1,2) = 4 is
+        // lower); (1,2) touches A via (2,1) and C via (0,3): R_old measures from the neighbour,
+        // |peak A − (0,3)|² = 13 > |peak C − (0,3)|² = 0, so only C is a candidate → C;
+        // (5,5) → B; (2,2) = κ_lim: R_old finds C at (1,2) then A at (2,1) (1 < 8) and (3,1)
+        // (0) → A.
+        let (kappa, support) = crate::support_mask::hand_built_fixture();
+        let mut rec = Reconstruction::new(
+            Quantity::Convergence,
+            vec![Plane {
+                z_lo: 0.0,
+                z_hi: 3.0,
+            }],
+            kappa.insert_axis(ndarray::Axis(0)),
+        );
+        rec.support = Some(support.insert_axis(ndarray::Axis(0)));
+        let d = SupportClumps::new(SupportClumpsParams {
+            min_pix: Some(1),
+            ..Default::default()
+        })
+        .unwrap();
+        let found = d.detect(&rec).unwrap();
+        let want = [
+            (0.010, 3, 52.0 / 21.0, 24.0 / 21.0),
+            (0.007, 3, 75.5 / 16.5, 76.5 / 16.5),
+            (0.005, 2, 4.0 / 9.0, 23.0 / 9.0),
+        ];
+        assert_eq!(found.len(), want.len());
+        for (f, &(peak, npix, x, y)) in found.iter().zip(&want) {
+            assert_eq!(f.peak, peak);
+            assert_eq!(f.npix, npix);
+            // Ratios of sums of a few κ values: rounding ≲ 1e-15 relative.
+            assert!((f.x - x).abs() < 1e-12 && (f.y - y).abs() < 1e-12, "{f:?}");
+        }
+    }
+
+    #[test]
+    fn a_missing_or_misshapen_support_is_an_error() {
+        let d = SupportClumps::new(SupportClumpsParams::default()).unwrap();
+        assert!(matches!(
+            d.detect(&kappa_rec(false)),
+            Err(Error::InvalidData(_))
+        ));
+        let mut rec = kappa_rec(true);
+        rec.support = Some(Array3::from_elem((1, 32, 31), true));
+        assert!(matches!(d.detect(&rec), Err(Error::Shape(_))));
+    }
+
+    #[test]
+    fn an_empty_support_gives_no_detection() {
+        let d = SupportClumps::new(SupportClumpsParams::default()).unwrap();
+        let mut rec = kappa_rec(true);
+        rec.support = Some(Array3::from_elem((1, 32, 32), false));
+        assert!(d.detect(&rec).unwrap().is_empty());
+    }
+
+    #[test]
+    fn invalid_parameters_are_rejected_by_name() {
+        for (p, name) in [
+            (
+                SupportClumpsParams {
+                    kappa_floor: 0.0,
+                    ..Default::default()
+                },
+                "kappa_floor",
+            ),
+            (
+                SupportClumpsParams {
+                    delta: Some(-1.0),
+                    ..Default::default()
+                },
+                "delta",
+            ),
+            (
+                SupportClumpsParams {
+                    n_levels: 0,
+                    ..Default::default()
+                },
+                "n_levels",
+            ),
+            (
+                SupportClumpsParams {
+                    connectivity: Some(3),
+                    ..Default::default()
+                },
+                "connectivity",
+            ),
+        ] {
+            assert!(matches!(
+                SupportClumps::new(p),
+                Err(Error::InvalidParameter { name: n, .. }) if n == name
+            ));
+        }
+    }
+
+    #[test]
+    fn parameters_deserialise_with_defaults() {
+        let p: SupportClumpsParams = serde_json::from_str(r#"{"min_pix": 8}"#).unwrap();
+        assert_eq!(p.min_pix, Some(8));
+        assert_eq!(p.kappa_floor, 3e-3);
+        assert!(serde_json::from_str::<SupportClumpsParams>(r#"{"kappa": 1}"#).is_err());
+        assert_eq!(SupportClumpsParams::parameter_docs().len(), 6);
+    }
+}
