@@ -28,6 +28,8 @@ enum Command {
     Methods(commands::reconstruct::MethodsArgs),
     /// Detect clusters in a reconstructed map (CSV catalogue).
     Detect(commands::detect::DetectArgs),
+    /// Find clumps (ClumpFind) in a 2D map or 3D cube (label image, CSV catalogue).
+    Clumpfind(commands::clumpfind::ClumpfindArgs),
     /// Run a detection study (or a shard of it).
     Study(commands::study::StudyArgs),
     /// Merge the task files of a study into results.json.
@@ -70,6 +72,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Reconstruct(a) => commands::reconstruct::run(a),
         Command::Methods(a) => commands::reconstruct::run_methods(a),
         Command::Detect(a) => commands::detect::run(a),
+        Command::Clumpfind(a) => commands::clumpfind::run(a),
         Command::Study(a) => commands::study::run(a),
         Command::Merge(a) => commands::study::run_merge(a),
         Command::Report(a) => commands::study::run_report(a),

@@ -111,12 +111,38 @@ impl ShearMaps {
                 }
             }
         }
-        for (((b, y, x), g1), g2) in self.gamma1.indexed_iter().zip(self.gamma2.iter()) {
-            let g1 = *g1;
-            if !(g1.is_finite() && g2.is_finite()) && self.sigma(b, y, x).is_finite() {
-                return Err(Error::InvalidData(format!(
-                    "non-finite shear ({g1}, {g2}) in bin {b} at pixel (x={x}, y={y})"
-                )));
+        let (_, ny, nx) = self.gamma1.dim();
+        let npix = ny * nx;
+        // Contiguous fast path (the common case); ndarray's iteration order is [b][y][x] either way.
+        let g1 = self.gamma1.as_slice();
+        let g2 = self.gamma2.as_slice();
+        let sig_pp = match &self.noise {
+            NoiseSigma::PerPixel(a) => a.as_slice(),
+            NoiseSigma::PerBin(_) => None,
+        };
+        if let (Some(g1), Some(g2)) = (g1, g2) {
+            for (i, (a, b)) in g1.iter().zip(g2).enumerate() {
+                if !(a.is_finite() && b.is_finite()) {
+                    let (bin, y, x) = (i / npix, (i % npix) / nx, i % nx);
+                    let finite_sigma = match sig_pp {
+                        Some(s) => s[i].is_finite(),
+                        None => self.sigma(bin, y, x).is_finite(),
+                    };
+                    if finite_sigma {
+                        return Err(Error::InvalidData(format!(
+                            "non-finite shear ({a}, {b}) in bin {bin} at pixel (x={x}, y={y})"
+                        )));
+                    }
+                }
+            }
+        } else {
+            for (((b, y, x), g1), g2) in self.gamma1.indexed_iter().zip(self.gamma2.iter()) {
+                let g1 = *g1;
+                if !(g1.is_finite() && g2.is_finite()) && self.sigma(b, y, x).is_finite() {
+                    return Err(Error::InvalidData(format!(
+                        "non-finite shear ({g1}, {g2}) in bin {b} at pixel (x={x}, y={y})"
+                    )));
+                }
             }
         }
         Ok(())

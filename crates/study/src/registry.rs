@@ -96,6 +96,13 @@ pub fn methods() -> Vec<MethodInfo> {
             wlmap_mrlens::MrLens,
             wlmap_mrlens::MrLensParams
         ),
+        method!(
+            "glimpse",
+            "GLIMPSE: sparse 3D density reconstruction on lens planes (support, then fit)",
+            Dimensionality::ThreeD,
+            wlmap_glimpse::Glimpse,
+            wlmap_glimpse::GlimpseParams
+        ),
     ]
 }
 
