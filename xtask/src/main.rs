@@ -5,6 +5,10 @@
 //!   builds `wlmap` in release mode, runs the study, merges it and writes the report; prints
 //!   where the report is.
 //! - `cargo xtask bench`: runs every crate's benchmark example in release mode, one thread.
+//! - `cargo xtask cosmos [--out DIR] [--realisations N]`: the COSMOS real-data example
+//!   (docs/real-data.md): bins the catalogue, KS + Gaussian, Wiener and MRLens maps with
+//!   random-rotation significance, peaks cross-matched with the X-ray groups, figures and
+//!   tables in `results/cosmos/`; then the catalogue-binning benchmark (one core).
 
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
@@ -15,12 +19,14 @@ fn main() -> Result<()> {
     match args.first().map(String::as_str) {
         Some("compare") => compare(&args[1..]),
         Some("bench") => bench(&args[1..]),
+        Some("cosmos") => cosmos(&args[1..]),
         Some("-h") | Some("--help") | None => {
             println!("usage: cargo xtask compare [--preset quick|paper | --config FILE] [--out DIR] [--threads N]");
             println!("       cargo xtask bench");
+            println!("       cargo xtask cosmos [--out DIR] [--realisations N]");
             Ok(())
         }
-        Some(other) => bail!("unknown xtask `{other}` (available: compare, bench)"),
+        Some(other) => bail!("unknown xtask `{other}` (available: compare, bench, cosmos)"),
     }
 }
 
@@ -119,4 +125,43 @@ fn bench(args: &[String]) -> Result<()> {
         run(c, &format!("{pkg} example {ex}"))?;
     }
     Ok(())
+}
+
+fn cosmos(args: &[String]) -> Result<()> {
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--out" | "--realisations" => {
+                it.next().with_context(|| format!("{a} needs a value"))?;
+            }
+            other => bail!("unknown option `{other}` for cosmos"),
+        }
+    }
+    eprintln!("[xtask] COSMOS example (release)");
+    let mut c = cargo();
+    c.args([
+        "run",
+        "--release",
+        "--quiet",
+        "-p",
+        "wlmap-io",
+        "--example",
+        "cosmos",
+        "--",
+    ]);
+    c.args(args);
+    run(c, "wlmap-io example cosmos")?;
+    eprintln!("[xtask] catalogue-binning benchmark (one core)");
+    let mut b = cargo();
+    b.args([
+        "run",
+        "--release",
+        "--quiet",
+        "-p",
+        "wlmap-io",
+        "--example",
+        "bench_catalog",
+    ]);
+    b.env("RAYON_NUM_THREADS", "1");
+    run(b, "wlmap-io example bench_catalog")
 }

@@ -36,6 +36,8 @@ enum Command {
     Merge(commands::study::MergeArgs),
     /// Write the report (tables, figures, report.md) of a merged study.
     Report(commands::study::ReportArgs),
+    /// Bin galaxy catalogues to shear files (`wlmap catalog bin`), list their columns.
+    Catalog(commands::catalog::CatalogArgs),
 }
 
 /// Runs the command line and maps errors to a one-line message and exit status 1
@@ -76,5 +78,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Study(a) => commands::study::run(a),
         Command::Merge(a) => commands::study::run_merge(a),
         Command::Report(a) => commands::study::run_report(a),
+        Command::Catalog(a) => commands::catalog::run(a),
     }
 }

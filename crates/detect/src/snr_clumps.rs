@@ -11,6 +11,23 @@ use ndarray::{Array3, Axis};
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Documented, Error, ParamDoc, Reconstruction, Result};
 
+/// Default minimum clump size of [`SnrClumps`] on 2D maps: 1 pixel, so that a detection is a
+/// connected region above kσ of the linear filter's exact noise σ — the textbook "peak above
+/// kσ" — and the threshold k alone sets the purity.
+///
+/// Reason: the 2D maps this detector serves (KS + Gaussian, Wiener) are linear filters of the
+/// shear, smooth on the filter scale, with no single-pixel artefacts; a size cut would act as a
+/// second, hidden threshold. With Williams' 20 pixels (`clumpfind.md` §11) KS + Gaussian (σ = 2′)
+/// at "3σ" gives 0.008 false detections per noise-only map, the rate of a ≈ 4.4σ peak threshold.
+///
+/// Measurement (`docs/results.md`; pure noise, 1000 realisations, KS + Gaussian σ = 2′, 56 × 56
+/// pixels inside the edge cut): 0.763 / 0.156 / 0.028 clumps per map at k = 3 / 3.5 / 4 with
+/// min_pix = 1, against 0.848 / 0.194 / 0.034 peaks above kσ predicted for this Gaussian field
+/// by Bond & Efstathiou (1987) with the exact discrete spectral moments (γ = 0.711, θ* = 2 px);
+/// clumps are fewer than peaks because peaks sharing a region above kσ that no level
+/// (k, k + 2, …) separates form one clump.
+pub(crate) const SNR_CLUMPS_MIN_PIX_2D: usize = 1;
+
 /// Parameters of [`SnrClumps`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -20,7 +37,8 @@ pub struct SnrClumpsParams {
     /// Level spacing in units of σ; default 2, Williams et al.'s (1994) optimum ΔT ≈ 2σ
     /// (`clumpfind.md` §11).
     pub delta_sigma: f64,
-    /// Minimum clump size; `None` (default) = 20 pixels in 2D, 6 voxels in 3D.
+    /// Minimum clump size; `None` (default) = 1 pixel in 2D (`SNR_CLUMPS_MIN_PIX_2D`), 6 voxels
+    /// in 3D (Williams' IDL default, `clumpfind.md` §11).
     pub min_pix: Option<usize>,
     /// Split rule; default [`Variant::Idl`].
     pub variant: Variant,
@@ -82,7 +100,7 @@ impl Documented for SnrClumpsParams {
                 name: "min_pix",
                 default: "auto".into(),
                 unit: "pixels",
-                help: "minimum clump size (≥ 1); auto = 20 in 2D, 6 in 3D",
+                help: "minimum clump size (≥ 1); auto = 1 in 2D (calibrated, docs/results.md), 6 in 3D",
             },
             ParamDoc {
                 name: "variant",
@@ -185,7 +203,11 @@ impl Detector for SnrClumps {
                 tlow: p.k,
                 delta: p.delta_sigma,
             },
-            p.min_pix.unwrap_or(default_min_pix(rec.n_planes())),
+            p.min_pix.unwrap_or(if rec.n_planes() > 1 {
+                default_min_pix(rec.n_planes())
+            } else {
+                SNR_CLUMPS_MIN_PIX_2D
+            }),
         );
         params.variant = p.variant;
         params.connectivity = p.connectivity;
@@ -323,6 +345,20 @@ mod tests {
             assert!((f.z.unwrap() - 0.1 * (f.plane.unwrap() + 0.5)).abs() < 1e-12);
             assert_eq!(f.peak, (-1.0f64 / 4.5).exp());
         }
+    }
+
+    #[test]
+    fn the_2d_default_keeps_a_single_pixel_above_k_sigma() {
+        // One pixel at 3.5σ on a zero map: a clump of one pixel, kept by the 2D default.
+        let mut rec = kappa_map(0.01);
+        rec.map.fill(0.0);
+        rec.map[[0, 7, 9]] = 0.035;
+        let found = SnrClumps::new(SnrClumpsParams::default())
+            .unwrap()
+            .detect(&rec)
+            .unwrap();
+        assert_eq!(found.len(), 1);
+        assert_eq!((found[0].npix, found[0].x, found[0].y), (1, 9.0, 7.0));
     }
 
     #[test]

@@ -6,6 +6,25 @@ use crate::{support_mask, ClumpFindParams, Detection, Detector, Levels, Variant}
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Documented, Error, ParamDoc, Reconstruction, Result};
 
+/// Default minimum clump size of [`SupportClumps`] on 2D maps: 2 pixels, i.e. single-pixel
+/// clumps are rejected.
+///
+/// Reason: on MRLens maps a one-pixel clump is a lone finest-scale starlet atom. Spec
+/// `reconstruction-2d.md` §5.3 removes isolated finest-scale pixels from the *support*, but
+/// §5.4 keeps every coefficient with |w| ≥ kσ_b unchanged whether or not it is still in the
+/// support, so each removed pixel survives as a one-pixel spike in κ (measured: 13.4 spikes
+/// per noise-only map at k = 3, of which 0.7 are in the band-0 support). Williams' IDL default
+/// (20, `clumpfind.md` §11) was made for beam-sampled molecular-line maps; on the paper's 1′
+/// grid it rejects most clusters near the detection limit (their clumps span a few to ~30
+/// pixels; at k = 3 it gives a detection rate of 0.17 instead of the paper's 0.77 on field 59).
+///
+/// Measurement (`docs/results.md`; pure noise, 1000 realisations, MRLens clean, 6 scales):
+/// false detections per map at k = 3 / 3.5 / 4 are 2.27 / 0.365 / 0.063 with min_pix = 1,
+/// **2.09 / 0.361 / 0.063 with 2**, 1.71 / 0.318 / 0.063 with 3 and 0.37 / 0.12 / 0.023 with 20,
+/// against the paper's 2.087 / 0.373 / 0.056 (mean over its 96 fields). The value is set by
+/// this cluster-independent rate; detection rates were not used to choose it.
+pub(crate) const SUPPORT_CLUMPS_MIN_PIX_2D: usize = 2;
+
 /// Parameters of [`SupportClumps`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -18,8 +37,9 @@ pub struct SupportClumpsParams {
     /// default 30, the middle of the 20–40 levels of `clumpfind.md` §11 (MRLens maps are
     /// denoised, so their pixel σ is not the shape-noise σ and "ΔT ≈ 2σ" is not available).
     pub n_levels: usize,
-    /// Minimum clump size; `None` (default) = 20 pixels in 2D, 6 voxels in 3D
-    /// (`clumpfind.md` §11, Williams' IDL defaults; the paper does not give its value).
+    /// Minimum clump size; `None` (default) = 2 pixels in 2D (`SUPPORT_CLUMPS_MIN_PIX_2D`),
+    /// 6 voxels in 3D (Williams' IDL default, `clumpfind.md` §11). The paper does not give its
+    /// value; the 2D default is calibrated (see the constant and `docs/results.md`).
     pub min_pix: Option<usize>,
     /// Split rule; default [`Variant::Idl`] (`clumpfind.md` §11).
     pub variant: Variant,
@@ -94,7 +114,7 @@ impl Documented for SupportClumpsParams {
                 name: "min_pix",
                 default: "auto".into(),
                 unit: "pixels",
-                help: "minimum clump size (≥ 1); auto = 20 in 2D, 6 in 3D",
+                help: "minimum clump size (≥ 1); auto = 2 in 2D (calibrated, docs/results.md), 6 in 3D",
             },
             ParamDoc {
                 name: "variant",
@@ -110,6 +130,16 @@ impl Documented for SupportClumpsParams {
             },
         ]
     }
+}
+
+/// The `min_pix` in force for a map of `n_planes` planes: the explicit value, else
+/// `SUPPORT_CLUMPS_MIN_PIX_2D` in 2D and the 3D default of `clumpfind.md` §11.
+fn effective_min_pix(min_pix: Option<usize>, n_planes: usize) -> usize {
+    min_pix.unwrap_or(if n_planes > 1 {
+        default_min_pix(n_planes)
+    } else {
+        SUPPORT_CLUMPS_MIN_PIX_2D
+    })
 }
 
 /// CLFIND on the support-connected κ map (`study.md` §1.1, steps 1–4; [`support_mask`]),
@@ -201,8 +231,7 @@ impl Detector for SupportClumps {
             // κ_max = κ_lim: a single level.
             Levels::Explicit(vec![mask.kappa_lim])
         };
-        let mut params =
-            ClumpFindParams::new(levels, p.min_pix.unwrap_or(default_min_pix(rec.n_planes())));
+        let mut params = ClumpFindParams::new(levels, effective_min_pix(p.min_pix, rec.n_planes()));
         params.variant = p.variant;
         params.connectivity = p.connectivity;
         let result = clumpfind_planes(&rec.map, Some(&mask.keep), &params)?;
@@ -305,6 +334,44 @@ mod tests {
             // Ratios of sums of a few κ values: rounding ≲ 1e-15 relative.
             assert!((f.x - x).abs() < 1e-12 && (f.y - y).abs() < 1e-12, "{f:?}");
         }
+    }
+
+    #[test]
+    fn the_2d_default_rejects_single_pixel_clumps_only() {
+        // A lone support pixel (a finest-scale spike) and a two-pixel pair on a zero
+        // background; κ_min = 0.04 → κ_lim = 3e-3, so the kept pixels are exactly these three.
+        let mut map = Array3::zeros((1, 32, 32));
+        let mut s = Array3::from_elem((1, 32, 32), false);
+        for (y, x, v) in [(5, 5, 0.05), (20, 20, 0.05), (20, 21, 0.04)] {
+            map[[0, y, x]] = v;
+            s[[0, y, x]] = true;
+        }
+        let mut rec = Reconstruction::new(
+            Quantity::Convergence,
+            vec![Plane {
+                z_lo: 0.0,
+                z_hi: 3.0,
+            }],
+            map,
+        );
+        rec.support = Some(s);
+        let found = SupportClumps::new(SupportClumpsParams::default())
+            .unwrap()
+            .detect(&rec)
+            .unwrap();
+        assert_eq!(found.len(), 1);
+        assert_eq!(found[0].npix, 2);
+        let all = SupportClumps::new(SupportClumpsParams {
+            min_pix: Some(1),
+            ..Default::default()
+        })
+        .unwrap()
+        .detect(&rec)
+        .unwrap();
+        assert_eq!(all.len(), 2);
+        assert_eq!(effective_min_pix(None, 1), SUPPORT_CLUMPS_MIN_PIX_2D);
+        assert_eq!(effective_min_pix(None, 20), default_min_pix(20));
+        assert_eq!(effective_min_pix(Some(7), 1), 7);
     }
 
     #[test]

@@ -58,20 +58,36 @@
 
 mod array_file;
 mod atomic_write;
+mod catalog;
+mod catalog_binning;
+mod catalog_config;
 mod error;
 mod fits_file;
 mod header;
+mod photo_z_bins;
 pub mod reconstruction_file;
 pub mod shear_file;
+mod sky_crossmatch;
+mod tan_wcs;
 mod wcs;
 
 pub use array_file::{read_array, write_array, ArrayElement, ArrayFormat};
 pub use atomic_write::write_atomically;
+pub use catalog::{
+    catalog_column_names, read_catalog_table, read_numeric_rows, write_catalog_fits, CatalogTable,
+};
+pub use catalog_binning::{
+    bin_catalog, catalog_from_table, read_catalog, BinnedCatalog, BinningReport, Catalog,
+};
+pub use catalog_config::{AngleUnit, CatalogConfig, NonFinitePolicy, OutsidePolicy};
 pub use error::IoError;
 pub use header::{
     diagnostic_from_value, diagnostic_value, find_card, parameter_cards, prefixed_values,
     HeaderCard, HeaderValue, Provenance,
 };
+pub use photo_z_bins::{equal_count_edges, estimate_nz, z_bin_index};
 pub use reconstruction_file::{read_reconstruction_fits, write_reconstruction_fits};
 pub use shear_file::{read_shear_fits, write_shear_fits, ShearFile};
+pub use sky_crossmatch::{cross_match, map_value_at, SkyMatch};
+pub use tan_wcs::{angular_separation_arcmin, wcs_cards, Orientation, TanProjection, TanWcs};
 pub use wcs::linear_wcs_cards;

@@ -69,9 +69,11 @@ fn main() {
             times.push(t.elapsed().as_secs_f64());
             steps += rec.diagnostic("alpha_steps").unwrap_or(f64::NAN);
         }
+        let min = times.iter().copied().fold(f64::INFINITY, f64::min);
         println!(
-            "mrlens {label} 64x64 scales=6 k=3: median {:.3} ms over {repeats} reconstructions (mean α-search passes {:.1})",
+            "mrlens {label} 64x64 scales=6 k=3: median {:.3} ms (min {:.3} ms) over {repeats} reconstructions (mean α-search passes {:.1})",
             1e3 * median(times),
+            1e3 * min,
             steps / repeats as f64
         );
     }

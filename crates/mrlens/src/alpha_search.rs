@@ -27,7 +27,8 @@ impl MrLensPlan {
     /// Spec §5.5. Each wavelet band `b ≥ first_detect_scale` keeps a bracket
     /// `[α_min, α_max] = [0, 100]`; at most 20 times: `α_b` = bracket midpoint, `W̃` = MEM
     /// filtering of `W` (§5.4), `I` = gen-1 sum of `W̃` (clipped at 0 if `positivity`),
-    /// `W̃′ = T I`, `s_b = sqrt(mean_x [(W_b − W̃′_b)/σ_b]²)` over all pixels, and
+    /// `W̃′ = T I`, `s_b = sqrt(mean_x [(W_b − W̃′_b)/σ_b]²)` over all pixels (over the
+    /// unmasked pixels when the data have masks, [`crate::masked_noise`]), and
     /// `α_max = α_b` if `s_b ≥ 1` else `α_min = α_b`; stop once `max_b |s_b − 1| ≤ 0.01`.
     /// Then `α_b = (α_min + α_max)/2 × α_user` and one final MEM filtering of `W` is left in
     /// `sc.wf`. Bands below `first_detect_scale` are zeroed whatever α is: they take no part in
@@ -70,7 +71,8 @@ impl MrLensPlan {
             let wt = sc.wt.as_slice().expect("standard layout");
             let mut worst: f64 = 0.0;
             for b in 0..j_planes {
-                s[b] = normalised_residual_rms(w, wt, &sc.inv_sigma_b, b, npix);
+                s[b] =
+                    normalised_residual_rms(w, wt, &sc.inv_sigma_b, b, npix, sc.valid.as_deref());
                 if b < fds {
                     continue;
                 }

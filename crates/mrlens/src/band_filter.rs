@@ -5,11 +5,15 @@
 //! coefficient keeps its `y`-only terms, its last root `x₀` and `dx*/dα` at `x₀`: the next
 //! solve starts from the first-order prediction `x₀ + (dx*/dα) Δα_eff` and usually needs a
 //! single Halley step. Results agree with a cold solve to the root finder's tolerance.
+//!
+//! The clean root finder goes through the per-pass tables of [`crate::mem_table`] instead
+//! (same results to 10⁻¹⁰ σ_b) whenever `(k_b, α_b)` is in their verified range.
 
 use crate::mem::{
     bisection_replay, bisection_replay_lanes, root_finder, MemSolver, YTerms, MIN_SNR_FRACTION,
     REPLAY_LANES,
 };
+use crate::mem_table::BandTables;
 
 /// Per-coefficient state of the MEM solves across passes, wavelet bands `[J · npix]`.
 pub(crate) struct MemState {
@@ -20,33 +24,46 @@ pub(crate) struct MemState {
     alpha_prev: Vec<f64>,
     /// Compat bisections waiting for their replay: band index, y, α_eff, root (one band).
     pending: Vec<(usize, f64, f64, f64)>,
+    /// Whether `y_terms` holds the current map's terms (filled at the first exact solve).
+    y_terms_ready: bool,
+    /// Tabulated filter of the clean root finder.
+    tables: BandTables,
 }
 
 impl MemState {
     pub(crate) fn new(j_planes: usize, npix: usize) -> Self {
         MemState {
-            y_terms: vec![
-                YTerms {
-                    hs_y: 0.0,
-                    erf_y: 0.0
-                };
-                j_planes * npix
-            ],
+            y_terms: Vec::new(),
             x: vec![f64::NAN; j_planes * npix],
             slope: vec![0.0; j_planes * npix],
             alpha_prev: vec![f64::NAN; j_planes],
             pending: Vec::with_capacity(npix),
+            y_terms_ready: false,
+            tables: BandTables::new(j_planes),
         }
     }
 
-    /// Computes the y-only terms of every wavelet coefficient (`y = |w|/σ_b`) and forgets the
-    /// previous roots. Call once per map, before the first [`filter_coefficients`].
-    pub(crate) fn prepare(&mut self, w: &[f64], sigma_b: &[f64]) {
-        for ((t, &c), &s) in self.y_terms.iter_mut().zip(w).zip(sigma_b) {
-            *t = YTerms::new(c.abs() / s);
-        }
+    /// Forgets the previous map: y-only terms, roots and tables. Call once per map, before the
+    /// first [`filter_coefficients`].
+    pub(crate) fn prepare(&mut self, _w: &[f64], _sigma_b: &[f64]) {
+        self.y_terms_ready = false;
+        self.tables.reset();
         self.x.fill(f64::NAN);
         self.alpha_prev.fill(f64::NAN);
+    }
+
+    /// Computes the y-only terms of every wavelet coefficient (`y = |w|/σ_b`, wavelet bands
+    /// `[J · npix]`), once per map, when the first coefficient is solved without a table.
+    fn ensure_y_terms(&mut self, w: &[f64], sigma_b: &[f64]) {
+        if !self.y_terms_ready {
+            self.y_terms.clear();
+            self.y_terms.extend(
+                w.iter()
+                    .zip(sigma_b)
+                    .map(|(&c, &s)| YTerms::new(c.abs() / s)),
+            );
+            self.y_terms_ready = true;
+        }
     }
 }
 
@@ -77,6 +94,19 @@ pub(crate) fn filter_coefficients(
             continue;
         }
         let (k, alpha) = (k_b[b], alpha_b[b]);
+        if solver == MemSolver::RootFinder
+            && state.tables.filter_band(
+                b,
+                k,
+                alpha,
+                &w[r.clone()],
+                &sigma_b[r.clone()],
+                &mut out[r.clone()],
+            )
+        {
+            continue;
+        }
+        state.ensure_y_terms(&w[..j_planes * npix], &sigma_b[..j_planes * npix]);
         let d_alpha = alpha - state.alpha_prev[b];
         state.alpha_prev[b] = alpha;
         state.pending.clear();
@@ -157,25 +187,35 @@ fn replay_pending(
 }
 
 /// `s_b = sqrt(mean_x [(a_b(x) − c_b(x)) / σ_b(x)]²)` over all pixels of band `band` (spec §5.5
-/// step 4); arrays are `[N_s][npix]` flattened.
+/// step 4), or over the pixels where `valid` is true (masked data); arrays are `[N_s][npix]`
+/// flattened, `valid` is `[npix]`.
 pub(crate) fn normalised_residual_rms(
     a: &[f64],
     c: &[f64],
     inv_sigma_b: &[f64],
     band: usize,
     npix: usize,
+    valid: Option<&[bool]>,
 ) -> f64 {
     let r = band * npix..(band + 1) * npix;
-    let sum: f64 = a[r.clone()]
+    let terms = a[r.clone()]
         .iter()
         .zip(&c[r.clone()])
         .zip(&inv_sigma_b[r])
         .map(|((&u, &v), &is)| {
             let d = (u - v) * is;
             d * d
-        })
-        .sum();
-    (sum / npix as f64).sqrt()
+        });
+    match valid {
+        None => (terms.sum::<f64>() / npix as f64).sqrt(),
+        Some(ok) => {
+            let (sum, n) = terms
+                .zip(ok)
+                .filter(|(_, &k)| k)
+                .fold((0.0, 0usize), |(s, n), (t, _)| (s + t, n + 1));
+            (sum / n.max(1) as f64).sqrt()
+        }
+    }
 }
 
 #[cfg(test)]

@@ -19,6 +19,13 @@
 //!    `iterations`, `alpha_steps`, `alpha_converged`, `support_pixels`, `isolated_removed`,
 //!    and per wavelet band `alpha_b{b}`, `s_b{b}`, `k_b{b}`, `sigma_b{b}`.
 //!
+//! **Masks and per-pixel noise** (see [`SIGMA_FLOOR_FRACTION`]): with
+//! `NoiseSigma::PerPixel` data (σ = +∞ = masked), the masked shear is set to 0 and the band
+//! noise σ_b(x) is the exact propagation of the per-pixel shear variance through KS and the
+//! starlet, (H_b ⊛ σ²)(x), floored at 10% of its maximum per band; the α search measures s_b
+//! over the unmasked pixels. This general path needs the `periodic` border and
+//! `noise_level = "known"` (the clean preset); other configurations refuse masked data.
+//!
 //! `preset = "clean"` (default) or `"compat"` sets the eight switches of spec §5.8; each of
 //! them is also a key of its own that overrides the preset ([`MrLensParams`]).
 //!
@@ -47,7 +54,9 @@ mod band_filter;
 mod fdr;
 mod isolated_pixels;
 mod iterative_reconstruction;
+mod masked_noise;
 mod mem;
+mod mem_table;
 mod method;
 mod params;
 mod plan;
@@ -58,6 +67,7 @@ pub use fdr::{
     equivalent_k, fdr_band_alpha, fdr_cut, two_sided_p_value, FdrCut, FdrRule, FDR_FALLBACK_K,
 };
 pub use isolated_pixels::remove_isolated_pixels;
+pub use masked_noise::SIGMA_FLOOR_FRACTION;
 pub use mem::{
     mem_filter, mem_shrink, noise_information_derivative, signal_information_derivative, MemSolver,
     MrLensRule, BISECTION_MAX_ITER, BISECTION_WIDTH, MIN_SNR_FRACTION, ROOT_FINDER_TOL,

@@ -4,6 +4,7 @@
 use crate::band_filter::MemState;
 use crate::fdr::FdrRule;
 use crate::isolated_pixels::remove_isolated_pixels;
+use crate::masked_noise::NoiseKernels;
 use crate::params::{MrLensParams, NoiseLevel, Switches};
 use crate::support::{fdr_band_support, ksigma_band_support, Detection};
 use ndarray::{s, Array2, Array3, Array4, ArrayView2, Axis};
@@ -29,6 +30,9 @@ pub struct MrLensPlan {
     pub(crate) starlet: Starlet,
     /// `ν_b(x)`, `[N_s][ny][nx]` (uniform norms broadcast).
     pub(crate) norms: Array3<f64>,
+    /// Ĥ_b of the exact per-pixel noise propagation (periodic border only; see
+    /// [`crate::masked_noise`]).
+    pub(crate) noise_kernels: Option<NoiseKernels>,
 }
 
 /// Everything MRLens computes for one map (spec §5.7).
@@ -87,6 +91,8 @@ pub(crate) struct Scratch {
     /// p-values of one band (FDR).
     pub p_values: Vec<f64>,
     pub ws: StarletWorkspace,
+    /// Pixels with data (`None`: all); the α search measures s_b over them only.
+    pub valid: Option<Vec<bool>>,
 }
 
 impl MrLensPlan {
@@ -106,7 +112,7 @@ impl MrLensPlan {
             .noise_norms(switches.noise_norms)?
             .to_array(grid.ny, grid.nx);
         let ks = KaiserSquires::new(grid.ny, grid.nx, switches.ks_nyquist)?;
-        Ok(MrLensPlan {
+        let mut plan = MrLensPlan {
             params,
             switches,
             grid,
@@ -114,7 +120,12 @@ impl MrLensPlan {
             ks,
             starlet,
             norms,
-        })
+            noise_kernels: None,
+        };
+        if switches.border == wlmap_starlet::Border::Periodic {
+            plan.noise_kernels = Some(NoiseKernels::new(&plan)?);
+        }
+        Ok(plan)
     }
 
     /// The validated parameters.
@@ -165,6 +176,7 @@ impl MrLensPlan {
             support_before: Array3::from_elem((j, ny, nx), false),
             p_values: vec![0.0; npix],
             ws: self.starlet.workspace(),
+            valid: None,
         }
     }
 
@@ -223,13 +235,16 @@ impl MrLensPlan {
             return Err(Error::InvalidData(format!("κ map contains {v}")));
         }
         let mut sc = self.scratch();
-        self.run(kappa_n, known_sigma, &mut sc)
+        self.run(kappa_n, known_sigma, None, &mut sc)
     }
 
+    /// The pipeline; `band_sigma` (`[N_s · npix]`) replaces σ ν_b(x) by per-pixel band noise
+    /// (the masked / per-pixel path of [`crate::masked_noise`]).
     fn run(
         &self,
         kappa_n: ArrayView2<f64>,
         known_sigma: Option<f64>,
+        band_sigma: Option<Vec<f64>>,
         sc: &mut Scratch,
     ) -> Result<MrLensOutput> {
         let p = &self.params;
@@ -243,14 +258,24 @@ impl MrLensPlan {
             .analysis_into(kappa_n, sc.w.view_mut(), &mut sc.ws)?;
         // 2. σ and σ_b(x) = σ ν_b(x).
         let sigma = self.noise_level(kappa_n, sc.w.index_axis(Axis(0), 0), known_sigma)?;
-        for ((s, is), &nu) in sc
-            .sigma_b
-            .iter_mut()
-            .zip(sc.inv_sigma_b.iter_mut())
-            .zip(self.norms.iter())
-        {
-            *s = sigma * nu;
-            *is = 1.0 / *s;
+        match band_sigma {
+            Some(b) => {
+                for ((s, is), v) in sc.sigma_b.iter_mut().zip(sc.inv_sigma_b.iter_mut()).zip(b) {
+                    *s = v;
+                    *is = 1.0 / v;
+                }
+            }
+            None => {
+                for ((s, is), &nu) in sc
+                    .sigma_b
+                    .iter_mut()
+                    .zip(sc.inv_sigma_b.iter_mut())
+                    .zip(self.norms.iter())
+                {
+                    *s = sigma * nu;
+                    *is = 1.0 / *s;
+                }
+            }
         }
         // 3. Support and thresholds k_b.
         let w = sc.w.as_slice().expect("standard layout");
@@ -331,18 +356,22 @@ impl MrLensPlan {
         self.switches.fdr_rule
     }
 
-    /// The per-component pixel σ of (projected, 1-bin) data, or an error for masked pixels.
-    /// Per-pixel noise without masked pixels gives the root mean square of the pixel σ.
+    /// The per-component pixel σ of (projected, 1-bin) data: the root mean square of the
+    /// pixel σ over the unmasked pixels.
     fn data_sigma(data: &ShearMaps) -> Result<f64> {
         match &data.noise {
             NoiseSigma::PerBin(s) => Ok(s[0]),
             NoiseSigma::PerPixel(a) => {
-                if let Some(((_, y, x), _)) = a.indexed_iter().find(|(_, v)| !v.is_finite()) {
-                    return Err(Error::InvalidData(format!(
-                        "MRLens needs data at every pixel; pixel (x={x}, y={y}) is masked"
-                    )));
+                let (sum, n) = a
+                    .iter()
+                    .filter(|v| v.is_finite())
+                    .fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1));
+                if n == 0 {
+                    return Err(Error::InvalidData(
+                        "every pixel of the shear maps is masked".into(),
+                    ));
                 }
-                Ok((a.iter().map(|v| v * v).sum::<f64>() / a.len() as f64).sqrt())
+                Ok((sum / n as f64).sqrt())
             }
         }
     }
@@ -370,17 +399,54 @@ impl MrLensPlan {
         }
         let known = Self::data_sigma(d)?;
         let mut sc = self.scratch();
+        // Per-pixel noise: the exact band noise (periodic border), masked shear set to 0.
+        // Uniform per-pixel noise without masks is the homogeneous case; unmasked per-pixel
+        // noise with another border keeps the root-mean-square σ (an approximation).
+        let mut band_sigma = None;
+        let mut filled = None;
+        if let NoiseSigma::PerPixel(a) = &d.noise {
+            let first_masked = a
+                .indexed_iter()
+                .find(|(_, v)| !v.is_finite())
+                .map(|((_, y, x), _)| (x, y));
+            let uniform = first_masked.is_none() && a.iter().all(|v| *v == a[[0, 0, 0]]);
+            if !uniform && (first_masked.is_some() || self.noise_kernels.is_some()) {
+                self.check_per_pixel_support(first_masked)?;
+                let kernels = self
+                    .noise_kernels
+                    .as_ref()
+                    .expect("checked: periodic border has noise kernels");
+                let var: Vec<f64> = a
+                    .iter()
+                    .map(|s| if s.is_finite() { s * s } else { 0.0 })
+                    .collect();
+                band_sigma = Some(kernels.band_sigma(self, &var)?);
+                sc.valid = Some(a.iter().map(|s| s.is_finite()).collect());
+                let zero = |g: &Array3<f64>| {
+                    let mut g = g.index_axis(Axis(0), 0).to_owned();
+                    for (v, s) in g.iter_mut().zip(a.iter()) {
+                        if !s.is_finite() {
+                            *v = 0.0;
+                        }
+                    }
+                    g
+                };
+                filled = Some((zero(&d.gamma1), zero(&d.gamma2)));
+            }
+        }
         let mut kappa_e = Array2::zeros((ny, nx));
         // κ_B goes into the scratch image (overwritten later): MRLens filters the E mode only.
         let mut ks_ws = KsWorkspace::default();
-        self.ks.shear_to_kappa_into(
-            d.gamma1.index_axis(Axis(0), 0),
-            d.gamma2.index_axis(Axis(0), 0),
-            kappa_e.view_mut(),
-            sc.image.view_mut(),
-            &mut ks_ws,
-        )?;
-        self.run(kappa_e.view(), Some(known), &mut sc)
+        let (g1, g2) = match &filled {
+            Some((a, b)) => (a.view(), b.view()),
+            None => (
+                d.gamma1.index_axis(Axis(0), 0),
+                d.gamma2.index_axis(Axis(0), 0),
+            ),
+        };
+        self.ks
+            .shear_to_kappa_into(g1, g2, kappa_e.view_mut(), sc.image.view_mut(), &mut ks_ws)?;
+        self.run(kappa_e.view(), Some(known), band_sigma, &mut sc)
     }
 }
 

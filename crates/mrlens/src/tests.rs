@@ -230,7 +230,9 @@ fn residuals_for(p: &MrLensPlan, data: &ShearMaps, k_b: &[f64], alpha: &[f64]) -
         .analysis_into(sc.image.view(), sc.wt.view_mut(), &mut sc.ws)
         .unwrap();
     (0..j)
-        .map(|b| normalised_residual_rms(w, sc.wt.as_slice().unwrap(), &sc.inv_sigma_b, b, npix))
+        .map(|b| {
+            normalised_residual_rms(w, sc.wt.as_slice().unwrap(), &sc.inv_sigma_b, b, npix, None)
+        })
         .collect()
 }
 
@@ -440,7 +442,9 @@ fn bad_input_is_rejected_before_any_computation() {
         p.filter_kappa(Array2::zeros((64, 32)).view(), Some(sigma)),
         Err(Error::Shape(_))
     ));
-    // Masked pixels cannot be handled by MRLens.
+    // Masked pixels need the exact (periodic) noise propagation: the compat preset's `cont`
+    // border cannot handle them, and the error names a masked pixel. (The clean preset
+    // reconstructs masked data: `masked_noise`.)
     let mut s = Array3::from_elem((1, 64, 64), sigma);
     s[[0, 10, 11]] = f64::INFINITY;
     let masked = ShearMaps::new(
@@ -449,8 +453,13 @@ fn bad_input_is_rejected_before_any_computation() {
         NoiseSigma::PerPixel(s),
     )
     .unwrap();
-    let e = p.reconstruct(&masked).unwrap_err();
+    let compat = plan(MrLensParams {
+        preset: Preset::Compat,
+        ..MrLensParams::default()
+    });
+    let e = compat.reconstruct(&masked).unwrap_err();
     assert!(e.to_string().contains("x=11, y=10"), "{e}");
+    assert!(p.reconstruct(&masked).is_ok());
     // Parameters: errors name the key.
     for (params, key) in [
         (MrLensParams::paper_ksigma(0.0), "k_sigma"),
@@ -536,4 +545,88 @@ fn plans_are_shareable_across_threads() {
     fn assert_send_sync<T: Send + Sync>() {}
     assert_send_sync::<MrLensPlan>();
     assert_send_sync::<MrLens>();
+}
+
+/// Reconstruction error (RMS of κ − κ_true) outside a masked strip, MRLens with per-pixel
+/// noise and the strip masked, against the same data without a mask and against the strip
+/// zero-filled but declared as data (homogeneous noise).
+#[test]
+fn masked_strip_reconstruction_is_not_worse_outside_the_mask() {
+    let sigma = sigma_pix();
+    let blob = |cx: f64, cy: f64| {
+        Array2::from_shape_fn((64, 64), |(y, x)| {
+            let r2 = (x as f64 - cx).powi(2) + (y as f64 - cy).powi(2);
+            0.15 * (-0.5 * r2 / 6.25).exp()
+        })
+    };
+    let truth = blob(16.0, 32.0) + blob(48.0, 40.0);
+    let (s1, s2) = shear_of(&truth);
+    let strip = |x: usize| (30..34).contains(&x);
+    let p = plan(MrLensParams::paper_ksigma(3.0));
+    for margin in [0usize, 4] {
+        let (mut e_full, mut e_mask, mut e_naive) = (0.0, 0.0, 0.0);
+        let outside = |x: usize| x + margin < 30 || x >= 34 + margin;
+        for seed in 0..6 {
+            let (n1, n2) = noise(500 + seed, sigma);
+            let (g1, g2) = (&s1 + &n1, &s2 + &n2);
+            let full = map_of(&p.reconstruct(&maps(g1.clone(), g2.clone(), sigma)).unwrap());
+            let mut m1 = g1.clone();
+            let mut m2 = g2.clone();
+            let mut z1 = g1.clone();
+            let mut z2 = g2.clone();
+            let sig =
+                Array3::from_shape_fn(
+                    (1, 64, 64),
+                    |(_, _, x)| {
+                        if strip(x) {
+                            f64::INFINITY
+                        } else {
+                            sigma
+                        }
+                    },
+                );
+            for ((y, x), v) in m1.indexed_iter_mut() {
+                if strip(x) {
+                    *v = f64::NAN;
+                    m2[[y, x]] = f64::NAN;
+                    z1[[y, x]] = 0.0;
+                    z2[[y, x]] = 0.0;
+                }
+            }
+            let masked = ShearMaps::new(
+                m1.insert_axis(Axis(0)),
+                m2.insert_axis(Axis(0)),
+                NoiseSigma::PerPixel(sig),
+            )
+            .unwrap();
+            let mk = map_of(&p.reconstruct(&masked).unwrap());
+            let nk = map_of(&p.reconstruct(&maps(z1, z2, sigma)).unwrap());
+            let rms = |m: &Array2<f64>| {
+                let (s, n) = m
+                    .indexed_iter()
+                    .filter(|((_, x), _)| outside(*x))
+                    .fold((0.0, 0usize), |(s, n), ((y, x), v)| {
+                        (s + (v - truth[[y, x]]).powi(2), n + 1)
+                    });
+                (s / n as f64).sqrt()
+            };
+            e_full += rms(&full);
+            e_mask += rms(&mk);
+            e_naive += rms(&nk);
+        }
+        eprintln!("margin {margin}: full {e_full:.5e} masked {e_mask:.5e} naive {e_naive:.5e}");
+        // Bound: no worse than losing the strip's 4 of 64 columns of data uniformly, which
+        // would raise a noise-limited error by sqrt(64/60) (+3.3%). Paired realisations (same
+        // noise outside the strip), so the comparison is not limited by the noise scatter.
+        // Measured: +0.9% (margin 0), +1.0% (margin 4); the naive zero-filled data declared as
+        // homogeneous give -0.5% and +0.3% (printed).
+        let bound = (64.0f64 / 60.0).sqrt();
+        assert!(
+            e_mask <= bound * e_full,
+            "margin {margin}: masked error {e_mask} vs unmasked {e_full}"
+        );
+        // The masked error is finite and the reconstruction not degenerate.
+        assert!(e_mask.is_finite() && e_mask > 0.0);
+        let _ = e_naive;
+    }
 }

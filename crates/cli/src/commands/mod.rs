@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod catalog;
 pub mod clumpfind;
 pub mod detect;
 pub mod reconstruct;

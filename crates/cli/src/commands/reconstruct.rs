@@ -52,6 +52,8 @@ pub fn run(a: ReconstructArgs) -> Result<()> {
         .cards()?,
     );
     header.extend(wlmap_io::parameter_cards("PARAM", &method.parameters())?);
+    // Maps from catalogue data carry the sky WCS of their grid (TAN, RA increasing to the left).
+    header.extend(wlmap_io::wcs_cards(&input.header));
     header.push(HeaderCard::new(
         "PIXARCM",
         input.survey.grid.pixel_arcmin,
