@@ -24,6 +24,7 @@ mod params;
 mod reconstruction;
 mod reconstructor;
 mod redshift_bin;
+mod seeds;
 mod shear_maps;
 mod survey;
 
@@ -34,6 +35,7 @@ pub use params::ParamDoc;
 pub use reconstruction::{Plane, Quantity, Reconstruction};
 pub use reconstructor::{Dimensionality, Documented, Plan, Reconstructor};
 pub use redshift_bin::RedshiftBin;
+pub use seeds::{splitmix64, stream_seed, Purpose};
 pub use shear_maps::{NoiseSigma, ShearMaps};
 pub use survey::Survey;
 

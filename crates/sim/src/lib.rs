@@ -17,11 +17,10 @@
 mod config;
 mod field;
 mod paper_fields;
-mod seeds;
 mod simulator;
 
 pub use config::{SimConfig, Sources, SurveyOptions};
 pub use field::FieldSpec;
 pub use paper_fields::PAPER_FIELDS;
-pub use seeds::{splitmix64, stream_seed, Purpose};
 pub use simulator::{fixed_concentration, FieldSimulator};
+pub use wlmap_core::{splitmix64, stream_seed, Purpose};

@@ -2,12 +2,11 @@
 
 use crate::config::{SimConfig, Sources};
 use crate::field::FieldSpec;
-use crate::seeds::{stream_seed, Purpose};
 use ndarray::{Array2, Array3, Axis};
 use rand::{Rng, SeedableRng};
 use rand_distr::{Poisson, StandardNormal};
 use rand_pcg::Pcg64;
-use wlmap_core::{Error, NoiseSigma, RedshiftBin, Result, ShearMaps, Survey};
+use wlmap_core::{stream_seed, Error, NoiseSigma, Purpose, RedshiftBin, Result, ShearMaps, Survey};
 use wlmap_cosmo::Distances;
 use wlmap_halo::{Concentration, TruncatedNfw};
 
