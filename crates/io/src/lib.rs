@@ -12,6 +12,11 @@
 //!   the primary HDU, optional `KAPPA_B` and `SUPPORT` (uint8, per scale or union), a `PLANES`
 //!   table, parameters and diagnostics as header keywords. Layout: [`reconstruction_file`].
 //! - **Generic arrays** ([`read_array`], [`write_array`]): `.npy` or FITS images, `[plane][y][x]`.
+//! - **Shear catalogues** ([`read_catalog`], [`bin_catalog`], [`CatalogConfig`]): FITS binary
+//!   tables or CSV with configurable columns, units and explicit e1/e2 signs, gnomonic projection
+//!   and weighted binning to per-pixel shear, counts and noise (+inf = masked), tomographic
+//!   binning by photo-z, and the sky geometry ([`TanWcs`], [`wcs_cards`]) written into shear
+//!   files and maps. See `docs/real-data.md`.
 //! - **Header cards** ([`HeaderCard`], [`HeaderValue`], [`Provenance`], [`parameter_cards`]):
 //!   typed FITS keywords, long names through `HIERARCH`, exact `f64` round trips.
 //!
