@@ -35,7 +35,7 @@ pub use params::ParamDoc;
 pub use reconstruction::{Plane, Quantity, Reconstruction};
 pub use reconstructor::{Dimensionality, Documented, Plan, Reconstructor};
 pub use redshift_bin::RedshiftBin;
-pub use seeds::{splitmix64, stream_seed, Purpose};
+pub use seeds::{splitmix64, stream_seed, stream_seed_raw, Purpose};
 pub use shear_maps::{NoiseSigma, ShearMaps};
 pub use survey::Survey;
 

@@ -27,7 +27,12 @@ pub enum Purpose {
 
 /// The seed of one stream: s = sm(sm(sm(sm(master) ⊕ field) ⊕ realisation) ⊕ purpose).
 pub fn stream_seed(master: u64, field: u64, realisation: u64, purpose: Purpose) -> u64 {
-    splitmix64(splitmix64(splitmix64(splitmix64(master) ^ field) ^ realisation) ^ purpose as u64)
+    stream_seed_raw(master, field, realisation, purpose as u64)
+}
+
+/// [`stream_seed`] with the purpose as its raw tag (4+ are reserved for future purposes).
+pub fn stream_seed_raw(master: u64, field: u64, realisation: u64, purpose: u64) -> u64 {
+    splitmix64(splitmix64(splitmix64(splitmix64(master) ^ field) ^ realisation) ^ purpose)
 }
 
 #[cfg(test)]

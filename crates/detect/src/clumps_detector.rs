@@ -1,8 +1,9 @@
 //! The paper's GLIMPSE detector (`study.md` §1.1, 3D): CLFIND directly on the map above a
 //! fixed minimum level.
 
-use crate::detector::{check_planes, clumpfind_planes, default_min_pix, detections_from_clumps};
-use crate::support_clumps::variant_name;
+use crate::detector::{
+    check_planes, clumpfind_parameters, clumpfind_planes, default_min_pix, detections_from_clumps,
+};
 use crate::{ClumpFindParams, Detection, Detector, Levels, Variant};
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Documented, Error, ParamDoc, Reconstruction, Result};
@@ -149,19 +150,13 @@ impl Detector for Clumps {
 
     fn parameters(&self) -> Vec<(String, String)> {
         let p = &self.params;
-        vec![
+        [
             ("min_level".into(), p.min_level.to_string()),
             ("delta".into(), p.delta.to_string()),
-            (
-                "min_pix".into(),
-                p.min_pix.map_or("auto".into(), |m| m.to_string()),
-            ),
-            ("variant".into(), variant_name(p.variant).into()),
-            (
-                "connectivity".into(),
-                p.connectivity.map_or("auto".into(), |c| c.to_string()),
-            ),
         ]
+        .into_iter()
+        .chain(clumpfind_parameters(p.min_pix, p.variant, p.connectivity))
+        .collect()
     }
 
     fn detect(&self, rec: &Reconstruction) -> Result<Vec<Detection>> {

@@ -63,6 +63,34 @@ pub(crate) fn is_volumetric(rec: &Reconstruction) -> bool {
     rec.n_planes() > 1 || rec.quantity == Quantity::DensityContrast
 }
 
+/// Lower-case name of a ClumpFind split rule, as written in parameters and headers.
+pub(crate) fn variant_name(v: crate::Variant) -> &'static str {
+    match v {
+        crate::Variant::Apj => "apj",
+        crate::Variant::Idl => "idl",
+    }
+}
+
+/// The ClumpFind settings every detector shares (`min_pix`, `variant`, `connectivity`), as
+/// `(key, value)` pairs for headers; unset values are the dimension-dependent defaults (`auto`).
+pub(crate) fn clumpfind_parameters(
+    min_pix: Option<usize>,
+    variant: crate::Variant,
+    connectivity: Option<u32>,
+) -> [(String, String); 3] {
+    [
+        (
+            "min_pix".into(),
+            min_pix.map_or("auto".into(), |m| m.to_string()),
+        ),
+        ("variant".into(), variant_name(variant).into()),
+        (
+            "connectivity".into(),
+            connectivity.map_or("auto".into(), |c| c.to_string()),
+        ),
+    ]
+}
+
 /// Checks that `rec.planes` describes every plane of `rec.map`.
 pub(crate) fn check_planes(rec: &Reconstruction) -> Result<()> {
     if rec.planes.len() != rec.n_planes() {

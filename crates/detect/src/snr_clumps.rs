@@ -3,9 +3,9 @@
 
 use crate::clumps_detector::check_common;
 use crate::detector::{
-    check_planes, clumpfind_planes, default_min_pix, is_volumetric, plane_redshift,
+    check_planes, clumpfind_parameters, clumpfind_planes, default_min_pix, is_volumetric,
+    plane_redshift,
 };
-use crate::support_clumps::variant_name;
 use crate::{ClumpFindParams, Detection, Detector, Levels, Variant};
 use ndarray::{Array3, Axis};
 use serde::{Deserialize, Serialize};
@@ -153,19 +153,13 @@ impl Detector for SnrClumps {
 
     fn parameters(&self) -> Vec<(String, String)> {
         let p = &self.params;
-        vec![
+        [
             ("k".into(), p.k.to_string()),
             ("delta_sigma".into(), p.delta_sigma.to_string()),
-            (
-                "min_pix".into(),
-                p.min_pix.map_or("auto".into(), |m| m.to_string()),
-            ),
-            ("variant".into(), variant_name(p.variant).into()),
-            (
-                "connectivity".into(),
-                p.connectivity.map_or("auto".into(), |c| c.to_string()),
-            ),
         ]
+        .into_iter()
+        .chain(clumpfind_parameters(p.min_pix, p.variant, p.connectivity))
+        .collect()
     }
 
     fn detect(&self, rec: &Reconstruction) -> Result<Vec<Detection>> {

@@ -1,7 +1,9 @@
 //! The paper's MRLens detector (`study.md` §1.1, 2D): CLFIND on the support-connected κ map.
 
 use crate::clumps_detector::check_common;
-use crate::detector::{check_planes, clumpfind_planes, default_min_pix, detections_from_clumps};
+use crate::detector::{
+    check_planes, clumpfind_parameters, clumpfind_planes, default_min_pix, detections_from_clumps,
+};
 use crate::{support_mask, ClumpFindParams, Detection, Detector, Levels, Variant};
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Documented, Error, ParamDoc, Reconstruction, Result};
@@ -176,23 +178,17 @@ impl Detector for SupportClumps {
 
     fn parameters(&self) -> Vec<(String, String)> {
         let p = &self.params;
-        vec![
+        [
             ("kappa_floor".into(), p.kappa_floor.to_string()),
             (
                 "delta".into(),
                 p.delta.map_or("auto".into(), |d| d.to_string()),
             ),
             ("n_levels".into(), p.n_levels.to_string()),
-            (
-                "min_pix".into(),
-                p.min_pix.map_or("auto".into(), |m| m.to_string()),
-            ),
-            ("variant".into(), variant_name(p.variant).into()),
-            (
-                "connectivity".into(),
-                p.connectivity.map_or("auto".into(), |c| c.to_string()),
-            ),
         ]
+        .into_iter()
+        .chain(clumpfind_parameters(p.min_pix, p.variant, p.connectivity))
+        .collect()
     }
 
     fn detect(&self, rec: &Reconstruction) -> Result<Vec<Detection>> {
@@ -236,13 +232,6 @@ impl Detector for SupportClumps {
         params.connectivity = p.connectivity;
         let result = clumpfind_planes(&rec.map, Some(&mask.keep), &params)?;
         Ok(detections_from_clumps(&result, rec))
-    }
-}
-
-pub(crate) fn variant_name(v: Variant) -> &'static str {
-    match v {
-        Variant::Apj => "apj",
-        Variant::Idl => "idl",
     }
 }
 

@@ -2,17 +2,12 @@
 //! recipe of wlmap-core, with the purposes GLIMPSE uses. Draws made once per plan use field 0
 //! and the draw index as the realisation.
 
-pub use wlmap_core::{splitmix64, Purpose};
+pub use wlmap_core::{splitmix64, stream_seed_raw as stream_seed, Purpose};
 
 /// Purpose tag of the Monte-Carlo threshold noise.
 pub const PURPOSE_MC_THRESHOLDS: u64 = Purpose::MonteCarloThresholds as u64;
 /// Purpose tag of the power-iteration start vector.
 pub const PURPOSE_POWER_ITERATION: u64 = Purpose::PowerIteration as u64;
-
-/// s = sm(sm(sm(sm(master) ⊕ field) ⊕ realisation) ⊕ purpose) with a raw purpose tag.
-pub fn stream_seed(master: u64, field: u64, realisation: u64, purpose: u64) -> u64 {
-    splitmix64(splitmix64(splitmix64(splitmix64(master) ^ field) ^ realisation) ^ purpose)
-}
 
 #[cfg(test)]
 mod tests {
