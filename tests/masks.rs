@@ -1,105 +1,78 @@
-//! Masks (issue 7): reconstructions of data with a masked strip (σ = ∞, no galaxies) are not
-//! worse than those of the unmasked data outside the strip, for the methods that use per-pixel
-//! noise (iterative Wiener, GLIMPSE's general path; MRLens has its own test in its crate).
+//! Masks (issue 7): reconstructions of data with a masked strip (σ = ∞, no galaxies) against
+//! those of the unmasked data, outside the strip, for the 2D methods — KS + Gaussian (masked
+//! pixels zero-filled), iterative Wiener (zero weights), MRLens (clean preset: exact per-pixel band
+//! noise; `cont` border: control-variate Monte-Carlo band noise). The study itself is `wlmap_study::mask_study` (docs: module doc there); GLIMPSE's
+//! statistics need hundreds of realisations and run in `cargo xtask masks`.
+//!
+//! Two criteria on all unmasked pixels, each a one-sided 3σ test on paired realisations (the
+//! three reconstructions of a realisation share its noise draw, so the ratios' standard errors
+//! come from the realisation-to-realisation scatter of the paired sums):
+//! - **not worse than unmasked**: E_masked / E_full ≤ 1 + 3 SE;
+//! - **the damage stays near the mask**: masked is better than losing the same information
+//!   evenly (every pixel's σ scaled by √(64/56)): (E_masked − E_uniform)/E_full + 3 SE < 0.
 
-use ndarray::{Array3, Axis};
-use wlmap_core::{Dimensionality, NoiseSigma, ShearMaps};
-use wlmap_sim::{FieldSimulator, FieldSpec, SimConfig};
+use wlmap_study::{mask_study, MaskStudyConfig};
 
-/// Masks columns 6 … 13 in every bin (far from the cluster at x = 32).
-fn mask_strip(d: &ShearMaps) -> ShearMaps {
-    let (nb, ny, nx) = d.gamma1.dim();
-    let mut sig = Array3::<f64>::zeros((nb, ny, nx));
-    let mut out = d.clone();
-    for b in 0..nb {
-        for y in 0..ny {
-            for x in 0..nx {
-                if (6..14).contains(&x) {
-                    sig[[b, y, x]] = f64::INFINITY;
-                    out.gamma1[[b, y, x]] = 0.0;
-                    out.gamma2[[b, y, x]] = 0.0;
-                } else {
-                    sig[[b, y, x]] = d.sigma(b, y, x);
-                }
-            }
-        }
-    }
-    out.noise = NoiseSigma::PerPixel(sig);
-    out.validate().unwrap();
-    out
-}
-
-/// Mean squared difference between the masked and unmasked reconstructions' errors, outside the
-/// strip and its 4-pixel neighbourhood, relative to the unmasked error: E_masked / E_unmasked.
-fn error_ratio(table: &str, realisations: u64) -> f64 {
-    let t: toml::Table = toml::from_str(table).unwrap();
-    let method = wlmap_study::registry::build_reconstructor(&t).unwrap();
-    let sim = FieldSimulator::new(&SimConfig::paper(), &FieldSpec::paper(53).unwrap()).unwrap();
-    let survey = sim.survey();
-    let plan = method.plan(survey).unwrap();
-    let truth = match method.dimensionality() {
-        Dimensionality::TwoD => plan.reconstruct(&sim.noiseless().projected()).unwrap().map,
-        Dimensionality::ThreeD => plan.reconstruct(sim.noiseless()).unwrap().map,
+fn check(method: &str, realisations: u64) {
+    let t: toml::Table = toml::from_str(method).unwrap();
+    let cfg = MaskStudyConfig {
+        realisations,
+        ..Default::default()
     };
-    let (mut e_mask, mut e_full) = (0.0, 0.0);
-    for r in 0..realisations {
-        let d = sim.realisation(77, r);
-        let (full, masked) = match method.dimensionality() {
-            Dimensionality::TwoD => (d.projected(), mask_strip(&d).projected()),
-            Dimensionality::ThreeD => (d.clone(), mask_strip(&d)),
-        };
-        let a = plan.reconstruct(&full).unwrap().map;
-        let b = plan.reconstruct(&masked).unwrap().map;
-        for p in 0..a.shape()[0] {
-            for ((y, x), v) in a.index_axis(Axis(0), p).indexed_iter() {
-                if (2..18).contains(&x) {
-                    continue;
-                }
-                let t = truth[[p, y, x]];
-                e_full += (v - t).powi(2);
-                e_mask += (b[[p, y, x]] - t).powi(2);
-            }
-        }
-    }
-    e_mask / e_full
+    let s = mask_study(&t, &cfg).unwrap();
+    assert_eq!(s.masked_fraction, 8.0 / 64.0);
+    let all = s.bands.iter().find(|b| b.band == (1, 64)).unwrap();
+    assert_eq!(all.pixels, 56 * 64);
+    let (r, se) = all.masked;
+    let (d, se_d) = all.masked_minus_uniform;
+    eprintln!(
+        "{method}: masked/full {r:.4} ± {se:.4}, uniform/full {:.4} ± {:.4}, masked − uniform {d:+.4} ± {se_d:.4}",
+        all.uniform.0, all.uniform.1
+    );
+    assert!(se.is_finite() && se > 0.0 && se < 0.05, "SE {se}");
+    assert!(
+        r <= 1.0 + 3.0 * se,
+        "{method}: masked/full = {r:.4} ± {se:.4}"
+    );
+    assert!(
+        d + 3.0 * se_d < 0.0,
+        "{method}: (masked − uniform)/full = {d:+.4} ± {se_d:.4}"
+    );
+    // The uniform loss itself is worse than the full data (a check of the comparator: the noise
+    // grew by √(64/56)).
+    assert!(all.uniform.0 > 1.0 + 3.0 * all.uniform.1);
 }
 
-/// Iterative Wiener with the mask as zero weights against direct Wiener on the full data. The
-/// error is measured against the reconstruction of the noiseless data (the method's own target),
-/// over 8 realisations, outside the strip and 4 pixels around it.
-///
-/// Measured: 1.055 (the masked reconstruction's squared error is 5.5 % larger), unchanged between
-/// 40 and 300 iterations, so it is not a convergence effect: the Wiener prior couples every pixel,
-/// and removing 12.5 % of the data raises the error everywhere. Kept as an honest failing check
-/// (issue 7 stays open on it) rather than widening the bound.
+/// Measured (256 realisations, release): masked/full 0.958 ± 0.002, uniform 1.091, masked −
+/// uniform −0.133 ± 0.002. Zero-filling removes the strip's noise, so near the strip the error
+/// drops (0.67 at 1–4 px) at the price of a signal bias there (docs/real-data.md).
 #[test]
-#[ignore = "measured masked/unmasked error ratio 1.055 outside the strip (see doc comment)"]
+fn ks_with_a_masked_strip_is_not_worse_outside_it() {
+    check("name = \"ks\"", 64);
+}
+
+/// Measured (256 realisations): masked/full 0.9997 ± 0.0008, uniform 1.024, masked − uniform
+/// −0.024 ± 0.001. (The previous 1.055 over 8 realisations was sampling noise: its SE was ≈ 0.05.)
+#[test]
 fn iterative_wiener_with_a_masked_strip_is_not_worse_outside_it() {
-    let ratio = error_ratio(
-        r#"name = "wiener"
-spectrum = "theory"
-iterations = 300
-"#,
-        8,
-    );
-    assert!(
-        ratio <= 1.0,
-        "masked / unmasked error outside the strip = {ratio:.4}"
-    );
+    check("name = \"wiener\"\nspectrum = \"theory\"", 64);
 }
 
-/// GLIMPSE's general (FFT) path with per-pixel weights against its fast path on the full data.
-///
-/// Measured: 1.005 over 4 realisations (0.5 % larger error outside the strip). Whether that is
-/// within the statistical scatter of the ratio has not been established, so the strict check is
-/// kept and ignored (issue 7 stays open on it).
+/// Measured (256 realisations): masked/full 0.973 ± 0.005, uniform 1.133, masked − uniform
+/// −0.160 ± 0.006.
 #[test]
-#[ignore = "measured masked/unmasked error ratio 1.005 outside the strip (see doc comment)"]
-fn glimpse_with_a_masked_strip_is_not_worse_outside_it() {
-    let ratio = error_ratio("name = \"glimpse\"\n", 4);
-    eprintln!("GLIMPSE masked / unmasked error outside the strip = {ratio:.4}");
-    assert!(
-        ratio <= 1.0,
-        "masked / unmasked error outside the strip = {ratio:.4}"
+fn mrlens_with_a_masked_strip_is_not_worse_outside_it() {
+    check("name = \"mrlens\"\npreset = \"clean\"", 32);
+}
+
+/// The non-periodic (`cont`) starlet border: per-pixel band noise by control-variate Monte
+/// Carlo (wlmap-mrlens `masked_noise`). Measured (128 realisations): masked/full 0.961 ± 0.008,
+/// and 0.998 ± 0.004 at 17–32 px from the strip; a plain Monte-Carlo σ_b (3.5 % scatter per
+/// pixel at 400 draws) gave 1.040 ± 0.011 there, through the jitter of the kσ thresholds.
+#[test]
+fn mrlens_cont_border_with_a_masked_strip_is_not_worse_outside_it() {
+    check(
+        "name = \"mrlens\"\npreset = \"clean\"\nborder = \"cont\"",
+        32,
     );
 }

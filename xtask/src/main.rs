@@ -5,10 +5,14 @@
 //!   builds `wlmap` in release mode, runs the study, merges it and writes the report; prints
 //!   where the report is.
 //! - `cargo xtask bench`: runs every crate's benchmark example in release mode, one thread.
-//! - `cargo xtask cosmos [--out DIR] [--realisations N]`: the COSMOS real-data example
-//!   (docs/real-data.md): bins the catalogue, KS + Gaussian, Wiener and MRLens maps with
+//! - `cargo xtask cosmos [--data DIR] [--out DIR] [--realisations N]`: the COSMOS real-data
+//!   analysis (docs/real-data.md) through the release binary, `wlmap cosmos` (crate
+//!   `wlmap-survey`): bins the catalogue, KS + Gaussian, Wiener and MRLens maps with
 //!   random-rotation significance, peaks cross-matched with the X-ray groups, figures and
 //!   tables in `results/cosmos/`; then the catalogue-binning benchmark (one core).
+//! - `cargo xtask masks [--realisations N] [--out FILE]`: the masked-strip study of the methods
+//!   (docs/real-data.md §Masks; the `mask_study` example of wlmap-study, release), a Markdown
+//!   table in `results/masks/masks.md`; exits non-zero if a method fails a verdict.
 
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
@@ -20,13 +24,15 @@ fn main() -> Result<()> {
         Some("compare") => compare(&args[1..]),
         Some("bench") => bench(&args[1..]),
         Some("cosmos") => cosmos(&args[1..]),
+        Some("masks") => masks(&args[1..]),
         Some("-h") | Some("--help") | None => {
             println!("usage: cargo xtask compare [--preset quick|paper | --config FILE] [--out DIR] [--threads N]");
             println!("       cargo xtask bench");
-            println!("       cargo xtask cosmos [--out DIR] [--realisations N]");
+            println!("       cargo xtask cosmos [--data DIR] [--out DIR] [--realisations N]");
+            println!("       cargo xtask masks [--realisations N] [--out FILE]");
             Ok(())
         }
-        Some(other) => bail!("unknown xtask `{other}` (available: compare, bench, cosmos)"),
+        Some(other) => bail!("unknown xtask `{other}` (available: compare, bench, cosmos, masks)"),
     }
 }
 
@@ -131,26 +137,17 @@ fn cosmos(args: &[String]) -> Result<()> {
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
-            "--out" | "--realisations" => {
+            "--data" | "--out" | "--realisations" => {
                 it.next().with_context(|| format!("{a} needs a value"))?;
             }
             other => bail!("unknown option `{other}` for cosmos"),
         }
     }
-    eprintln!("[xtask] COSMOS example (release)");
+    eprintln!("[xtask] wlmap cosmos (release)");
     let mut c = cargo();
-    c.args([
-        "run",
-        "--release",
-        "--quiet",
-        "-p",
-        "wlmap-io",
-        "--example",
-        "cosmos",
-        "--",
-    ]);
+    c.args(["run", "--release", "--quiet", "-p", "wlmap", "--", "cosmos"]);
     c.args(args);
-    run(c, "wlmap-io example cosmos")?;
+    run(c, "wlmap cosmos")?;
     eprintln!("[xtask] catalogue-binning benchmark (one core)");
     let mut b = cargo();
     b.args([
@@ -164,4 +161,30 @@ fn cosmos(args: &[String]) -> Result<()> {
     ]);
     b.env("RAYON_NUM_THREADS", "1");
     run(b, "wlmap-io example bench_catalog")
+}
+
+fn masks(args: &[String]) -> Result<()> {
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--realisations" | "--out" => {
+                it.next().with_context(|| format!("{a} needs a value"))?;
+            }
+            other => bail!("unknown option `{other}` for masks"),
+        }
+    }
+    eprintln!("[xtask] masked-strip study (release)");
+    let mut c = cargo();
+    c.args([
+        "run",
+        "--release",
+        "--quiet",
+        "-p",
+        "wlmap-study",
+        "--example",
+        "mask_study",
+        "--",
+    ]);
+    c.args(args);
+    run(c, "wlmap-study example mask_study")
 }

@@ -38,6 +38,10 @@ enum Command {
     Report(commands::study::ReportArgs),
     /// Bin galaxy catalogues to shear files (`wlmap catalog bin`), list their columns.
     Catalog(commands::catalog::CatalogArgs),
+    /// COSMOS mass maps, shear-sign test and X-ray cross-match (real data).
+    Cosmos(commands::cosmos::CosmosArgs),
+    /// GLIMPSE on the example tomographic catalogue, noisy vs noiseless shear.
+    GlimpseExample(commands::glimpse_example::GlimpseExampleArgs),
 }
 
 /// Runs the command line and maps errors to a one-line message and exit status 1
@@ -79,5 +83,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Merge(a) => commands::study::run_merge(a),
         Command::Report(a) => commands::study::run_report(a),
         Command::Catalog(a) => commands::catalog::run(a),
+        Command::Cosmos(a) => commands::cosmos::run(a),
+        Command::GlimpseExample(a) => commands::glimpse_example::run(a),
     }
 }

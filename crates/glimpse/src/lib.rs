@@ -64,7 +64,8 @@ pub use gram::{FastGram, FftGram, GramColumns};
 pub use line_of_sight::LineOfSight;
 pub use method::Glimpse;
 pub use noise_levels::{
-    analytic_levels, draw_noise, monte_carlo_levels, MonteCarloLevels, NoiseLevels,
+    analytic_levels, analytic_levels_per_pixel, draw_noise, monte_carlo_levels, MonteCarloLevels,
+    NoiseLevels,
 };
 pub use params::{AtomLattice, GlimpseParams, Operator, Preconditioner, Solver, Thresholds};
 pub use plan::GlimpsePlan;

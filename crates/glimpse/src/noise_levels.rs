@@ -326,4 +326,30 @@ mod tests {
         // The mask is visible: masked rows have a lower σ than open rows in band 0.
         assert!(an[[0, 0, 2, 8]] < 0.8 * an[[0, 0, 12, 3]]);
     }
+
+    #[test]
+    fn masking_pixels_never_raises_a_noise_level() {
+        // Var α_{j,ℓ} = (G_j ⊛ V_ℓ) with G_j ≥ 0, so lowering weights pointwise (masking) lowers
+        // every variance, and the 10 % floor (of a maximum that also drops) keeps the order:
+        // max(a, 0.1 M_a) ≤ max(b, 0.1 M_b) when a ≤ b and M_a ≤ M_b. Exact up to FFT rounding
+        // (~1e-15 relative; 1e-12 allowed). This is why GLIMPSE's masked reconstructions are
+        // noisier next to a mask (docs/real-data.md §Masks): a significant coefficient there is
+        // measured with less information.
+        let (q, st) = setup();
+        let full = Array3::from_shape_fn((3, 16, 16), |(i, y, x)| {
+            1.0 / (0.2 + 0.01 * ((i * 7 + y * 3 + x) % 5) as f64).powi(2)
+        });
+        let mut masked = full.clone();
+        masked.slice_mut(ndarray::s![.., .., 4..7]).fill(0.0);
+        masked.slice_mut(ndarray::s![2, 10..13, ..]).fill(0.0);
+        let a = analytic_levels_per_pixel(&full, &q, &st).unwrap();
+        let b = analytic_levels_per_pixel(&masked, &q, &st).unwrap();
+        let mut lower = 0;
+        for (f, m) in a.iter().zip(b.iter()) {
+            assert!(*m <= f * (1.0 + 1e-12), "masked {m} > unmasked {f}");
+            lower += (*m < 0.99 * f) as usize;
+        }
+        // The mask is felt: a good share of the (plane, band, pixel) levels drop by > 1 %.
+        assert!(lower > a.len() / 10, "{lower} of {}", a.len());
+    }
 }

@@ -22,9 +22,11 @@
 //! **Masks and per-pixel noise** (see [`SIGMA_FLOOR_FRACTION`]): with
 //! `NoiseSigma::PerPixel` data (σ = +∞ = masked), the masked shear is set to 0 and the band
 //! noise σ_b(x) is the exact propagation of the per-pixel shear variance through KS and the
-//! starlet, (H_b ⊛ σ²)(x), floored at 10% of its maximum per band; the α search measures s_b
-//! over the unmasked pixels. This general path needs the `periodic` border and
-//! `noise_level = "known"` (the clean preset); other configurations refuse masked data.
+//! starlet, (H_b ⊛ σ²)(x), for the `periodic` border, and a control-variate Monte-Carlo
+//! estimate (`noise_mc` draws, seed `noise_seed`; exact wherever a band does not reach the
+//! border) for the others; floored at 10% of its maximum per band; the α search measures s_b
+//! over the unmasked pixels. This general path needs `noise_level = "known"` (the per-pixel σ
+//! of the data; the clean preset's default); the compat preset's `map_std` refuses masked data.
 //!
 //! `preset = "clean"` (default) or `"compat"` sets the eight switches of spec §5.8; each of
 //! them is also a key of its own that overrides the preset ([`MrLensParams`]).

@@ -106,6 +106,13 @@ pub struct MrLensParams {
     pub positivity: bool,
     /// Multiplier of the α_b found by the search (spec §5.5); finite, ≥ 0.
     pub alpha_user: f64,
+    /// Monte-Carlo noise realisations for the per-pixel band noise of masked or inhomogeneous
+    /// data with a non-periodic border ([`crate::masked_noise`]; relative error of each σ_b(x)
+    /// ≈ 1/√(2 N)); ≥ 16. Unused otherwise.
+    pub noise_mc: usize,
+    /// Master seed of those realisations (realisation r uses the wlmap-core stream
+    /// `(noise_seed, 0, r, MonteCarloThresholds)`).
+    pub noise_seed: u64,
     /// KS Nyquist policy (preset: `complex` clean, `zero_p2` compat).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ks_nyquist: Option<NyquistPolicy>,
@@ -206,6 +213,8 @@ impl MrLensParams {
             drop_coarse: false,
             positivity: false,
             alpha_user: 1.0,
+            noise_mc: 400,
+            noise_seed: 0,
             ks_nyquist: None,
             border: None,
             noise_norms: None,
@@ -301,6 +310,13 @@ impl MrLensParams {
         if self.n_iter < 1 {
             return Err(Error::param("n_iter", self.n_iter, "must be ≥ 1"));
         }
+        if self.noise_mc < 16 {
+            return Err(Error::param(
+                "noise_mc",
+                self.noise_mc,
+                "must be ≥ 16 (Monte-Carlo realisations of the per-pixel band noise)",
+            ));
+        }
         if !(self.alpha_user.is_finite() && self.alpha_user >= 0.0) {
             return Err(Error::param(
                 "alpha_user",
@@ -340,6 +356,8 @@ impl MrLensParams {
             kv("drop_coarse", self.drop_coarse.to_string()),
             kv("positivity", self.positivity.to_string()),
             kv("alpha_user", self.alpha_user.to_string()),
+            kv("noise_mc", self.noise_mc.to_string()),
+            kv("noise_seed", self.noise_seed.to_string()),
             kv("ks_nyquist", nyquist_name(sw.ks_nyquist).into()),
             kv("border", border_name(sw.border).into()),
             kv("noise_norms", noise_norms_name(sw.noise_norms).into()),
@@ -378,6 +396,8 @@ impl MrLensParams {
             pd("drop_coarse", d.drop_coarse.to_string(), "", "zero the coarse plane of the filtered coefficients"),
             pd("positivity", d.positivity.to_string(), "", "clip the map at 0 (final map and the α search)"),
             pd("alpha_user", d.alpha_user.to_string(), "", "multiplier of the α_b found by the search; ≥ 0"),
+            pd("noise_mc", d.noise_mc.to_string(), "", "Monte-Carlo realisations of the per-pixel band noise (masks or per-pixel σ with a non-periodic border); ≥ 16"),
+            pd("noise_seed", d.noise_seed.to_string(), "", "master seed of those Monte-Carlo realisations"),
             pd("ks_nyquist", "preset (complex | zero_p2)".into(), "", "Kaiser–Squires Nyquist policy: \"complex\" or \"zero_p2\""),
             pd("border", "preset (periodic | cont)".into(), "", "starlet border: \"cont\", \"mirror\", \"periodic\", \"zero\", \"symmetric\""),
             pd("noise_norms", "preset (exact | sparse2d_table)".into(), "", "band noise norms: \"exact\" or \"sparse2d_table\" (≤ 7 bands)"),

@@ -13,7 +13,8 @@ use wlmap_core::{
 };
 use wlmap_fourier::{KaiserSquires, KsWorkspace};
 use wlmap_starlet::{
-    finest_band_norm, mad_sigma, median_residual_sigma, Generation, Starlet, StarletWorkspace,
+    finest_band_norm, mad_sigma, median_residual_sigma, Border, Generation, Starlet,
+    StarletWorkspace,
 };
 
 /// MRLens bound to one grid: the KS plan, the gen-1 starlet plan and the band noise norms
@@ -30,9 +31,9 @@ pub struct MrLensPlan {
     pub(crate) starlet: Starlet,
     /// `ν_b(x)`, `[N_s][ny][nx]` (uniform norms broadcast).
     pub(crate) norms: Array3<f64>,
-    /// Ĥ_b of the exact per-pixel noise propagation (periodic border only; see
-    /// [`crate::masked_noise`]).
-    pub(crate) noise_kernels: Option<NoiseKernels>,
+    /// Ĥ_b of the exact per-pixel noise propagation with the periodic starlet (exact for the
+    /// periodic border, the control variate of the others; see [`crate::masked_noise`]).
+    pub(crate) noise_kernels: NoiseKernels,
 }
 
 /// Everything MRLens computes for one map (spec §5.7).
@@ -112,7 +113,8 @@ impl MrLensPlan {
             .noise_norms(switches.noise_norms)?
             .to_array(grid.ny, grid.nx);
         let ks = KaiserSquires::new(grid.ny, grid.nx, switches.ks_nyquist)?;
-        let mut plan = MrLensPlan {
+        let noise_kernels = NoiseKernels::new(&ks, params.scales)?;
+        let plan = MrLensPlan {
             params,
             switches,
             grid,
@@ -120,11 +122,9 @@ impl MrLensPlan {
             ks,
             starlet,
             norms,
-            noise_kernels: None,
+            noise_kernels,
         };
-        if switches.border == wlmap_starlet::Border::Periodic {
-            plan.noise_kernels = Some(NoiseKernels::new(&plan)?);
-        }
+
         Ok(plan)
     }
 
@@ -399,9 +399,9 @@ impl MrLensPlan {
         }
         let known = Self::data_sigma(d)?;
         let mut sc = self.scratch();
-        // Per-pixel noise: the exact band noise (periodic border), masked shear set to 0.
-        // Uniform per-pixel noise without masks is the homogeneous case; unmasked per-pixel
-        // noise with another border keeps the root-mean-square σ (an approximation).
+        // Per-pixel noise (masks or inhomogeneous σ): the exact band noise for the periodic
+        // border, Monte Carlo for the others (crate::masked_noise); masked shear set to 0.
+        // Uniform per-pixel noise without masks is the homogeneous case.
         let mut band_sigma = None;
         let mut filled = None;
         if let NoiseSigma::PerPixel(a) = &d.noise {
@@ -410,17 +410,24 @@ impl MrLensPlan {
                 .find(|(_, v)| !v.is_finite())
                 .map(|((_, y, x), _)| (x, y));
             let uniform = first_masked.is_none() && a.iter().all(|v| *v == a[[0, 0, 0]]);
-            if !uniform && (first_masked.is_some() || self.noise_kernels.is_some()) {
+            if !uniform {
                 self.check_per_pixel_support(first_masked)?;
-                let kernels = self
-                    .noise_kernels
-                    .as_ref()
-                    .expect("checked: periodic border has noise kernels");
-                let var: Vec<f64> = a
+                let sigma: Vec<f64> = a
                     .iter()
-                    .map(|s| if s.is_finite() { s * s } else { 0.0 })
+                    .map(|&s| if s.is_finite() { s } else { 0.0 })
                     .collect();
-                band_sigma = Some(kernels.band_sigma(self, &var)?);
+                let kernels = &self.noise_kernels;
+                band_sigma = Some(if self.switches.border == Border::Periodic {
+                    let var: Vec<f64> = sigma.iter().map(|s| s * s).collect();
+                    kernels.band_sigma(self, &var)?
+                } else {
+                    kernels.control_variate_band_sigma(
+                        self,
+                        &sigma,
+                        self.params.noise_mc,
+                        self.params.noise_seed,
+                    )?
+                });
                 sc.valid = Some(a.iter().map(|s| s.is_finite()).collect());
                 let zero = |g: &Array3<f64>| {
                     let mut g = g.index_axis(Axis(0), 0).to_owned();

@@ -23,6 +23,7 @@ mod error;
 mod estimate;
 mod figures;
 mod manifest;
+mod mask_study;
 mod merge;
 mod paper_values;
 pub mod registry;
@@ -38,6 +39,10 @@ pub use config::{
 pub use error::StudyError;
 pub use estimate::{estimate, Estimate};
 pub use manifest::{write_atomic, Manifest};
+pub use mask_study::{
+    mask_columns, mask_study, mask_study_table, strip_distance, BandRatio, MaskStudy,
+    MaskStudyConfig,
+};
 pub use merge::{merge, read_results, FieldResults, MergedResults};
 pub use paper_values::{paper_detection_rate, paper_false_detections};
 pub use report::{false_summaries, method_kinds, write_report, FalseSummary, MethodKind};

@@ -2,7 +2,9 @@
 
 pub mod catalog;
 pub mod clumpfind;
+pub mod cosmos;
 pub mod detect;
+pub mod glimpse_example;
 pub mod reconstruct;
 pub mod simulate;
 pub mod study;
