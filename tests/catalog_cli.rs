@@ -394,3 +394,118 @@ fn bad_input_gives_one_clear_error_and_no_output() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("1 non-finite"), "{}", stderr(&o));
 }
+
+#[test]
+fn catalogue_to_map_to_peaks_keeps_the_sky_through_the_cli() {
+    // A noiseless catalogue (one galaxy per pixel centre, 32 × 32 pixels of 1′) lensed by a
+    // Gaussian κ blob at pixel (20, 12); `catalog bin` → `reconstruct` (KS + Gaussian) →
+    // `detect` (snr-clumps): the map carries the TAN WCS of the grid and the peak catalogue
+    // gives RA/Dec, equal to the WCS at the detection's pixel position.
+    let d = tempfile::tempdir().unwrap();
+    let n = 32;
+    let grid = wlmap_core::Grid::new(n, n, 1.0).unwrap();
+    let wcs = wlmap_io::TanWcs::for_grid(
+        wlmap_io::TanProjection::new(150.11, 2.21).unwrap(),
+        &grid,
+        wlmap_io::Orientation::RaDecreasing,
+    );
+    let kappa = ndarray::Array2::from_shape_fn((n, n), |(y, x)| {
+        let r2 = (x as f64 - 20.0).powi(2) + (y as f64 - 12.0).powi(2);
+        0.2 * (-0.5 * r2 / 4.0).exp()
+    });
+    let ks =
+        wlmap_fourier::KaiserSquires::new(n, n, wlmap_fourier::NyquistPolicy::Complex).unwrap();
+    let (g1, g2) = ks
+        .kappa_to_shear(kappa.view(), ndarray::Array2::zeros((n, n)).view())
+        .unwrap();
+    let (mut ra, mut dec, mut e1, mut e2) = (vec![], vec![], vec![], vec![]);
+    for y in 0..n {
+        for x in 0..n {
+            let (a, b) = wcs.pixel_to_world(x as f64, y as f64);
+            ra.push(a);
+            dec.push(b);
+            e1.push(g1[[y, x]]);
+            e2.push(g2[[y, x]]);
+        }
+    }
+    let cat = d.path().join("blob.fits");
+    wlmap_io::write_catalog_fits(
+        &cat,
+        &[("RA", &ra), ("DEC", &dec), ("E1", &e1), ("E2", &e2)],
+    )
+    .unwrap();
+    let shear = d.path().join("shear.fits");
+    let map = d.path().join("kappa.fits");
+    let peaks = d.path().join("peaks.csv");
+    let p = |q: &Path| q.to_str().unwrap().to_string();
+    let o = run(&[
+        &["catalog", "bin", "--catalog", &p(&cat)][..],
+        &SIGNS,
+        &[
+            "--set",
+            "pixel_arcmin=1",
+            "--set",
+            "centre_ra_deg=150.11",
+            "--set",
+            "centre_dec_deg=2.21",
+            "--set",
+            "nx=32",
+            "--set",
+            "ny=32",
+            "--set",
+            "source_z=1.0",
+            "--out",
+            &p(&shear),
+        ],
+    ]
+    .concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&[
+        "reconstruct",
+        "--method",
+        "ks",
+        "--input",
+        &p(&shear),
+        "--out",
+        &p(&map),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let h = raw_header(&map, None);
+    let get = |k: &str| h.iter().find(|c| c.0 == k).map(|c| c.1.clone()).unwrap();
+    assert_eq!(get("CTYPE1"), "RA---TAN");
+    assert_eq!(get("CTYPE2"), "DEC--TAN");
+    // The map's pixel (0, 0) is the grid's (FITS formulas against the library, 1e-12°).
+    let (ra0, dec0) = fits_tan_world(&h, 0.0, 0.0);
+    assert!((ra0 - ra[0]).abs() < 1e-12 && (dec0 - dec[0]).abs() < 1e-12);
+    let o = run(&[
+        "detect",
+        "--input",
+        &p(&map),
+        "--detector",
+        "snr-clumps",
+        "--out",
+        &p(&peaks),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&peaks).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    assert_eq!(lines.next(), Some("id,x,y,plane,z,peak,npix,sum,ra,dec"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    // The blob is found where it is (the Gaussian smoothing keeps its centre), and its sky
+    // position is the WCS of its centroid, to the 1e-7° printed precision.
+    let blob = rows
+        .iter()
+        .find(|r| (r[1] - 20.0).abs() < 1.0 && (r[2] - 12.0).abs() < 1.0)
+        .unwrap_or_else(|| panic!("no detection at the blob: {text}"));
+    let (ra_b, dec_b) = wcs.pixel_to_world(blob[1], blob[2]);
+    assert!(
+        (blob[8] - ra_b).abs() < 1e-7 && (blob[9] - dec_b).abs() < 1e-7,
+        "{blob:?}"
+    );
+}

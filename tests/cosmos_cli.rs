@@ -51,6 +51,14 @@ fn cosmos_writes_maps_tables_figures_and_the_sign_test() {
     // 5 group columns and 3 per method.
     let matches = std::fs::read_to_string(out.join("matches.csv")).unwrap();
     let mut lines = matches.lines();
+    // First a provenance comment: code version, configuration and seed.
+    let stamp = lines.next().unwrap();
+    assert!(
+        stamp.starts_with("# wlmap ")
+            && stamp.contains("realisations = 2")
+            && stamp.contains("master_seed = "),
+        "{stamp}"
+    );
     let header = lines.next().unwrap();
     assert!(
         header.starts_with("xray_id,ra_deg,dec_deg,z,m500_1e13msun,ks_sep_arcmin,ks_peak,"),
@@ -69,8 +77,10 @@ fn cosmos_writes_maps_tables_figures_and_the_sign_test() {
 
     // The peak tables have their header and pixel + sky coordinates.
     let peaks = std::fs::read_to_string(out.join("peaks_ks.csv")).unwrap();
+    let (stamp, table) = peaks.split_once('\n').unwrap();
+    assert!(stamp.starts_with("# wlmap ") && stamp.contains("master_seed"));
     assert!(
-        peaks.starts_with("id,x,y,ra_deg,dec_deg,peak,npix\n"),
+        table.starts_with("id,x,y,ra_deg,dec_deg,peak,npix\n"),
         "{peaks}"
     );
 

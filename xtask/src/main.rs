@@ -186,5 +186,13 @@ fn masks(args: &[String]) -> Result<()> {
         "--",
     ]);
     c.args(args);
-    run(c, "wlmap-study example mask_study")
+    let status = c
+        .status()
+        .context("could not start the mask_study example")?;
+    match status.code() {
+        Some(0) => Ok(()),
+        // The example's own convention: 1 = it ran and a method failed a verdict.
+        Some(1) => bail!("masked-strip study: at least one verdict FAILED (see the table above)"),
+        _ => bail!("wlmap-study example mask_study failed ({status})"),
+    }
 }

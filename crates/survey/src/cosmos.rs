@@ -356,13 +356,16 @@ pub fn run_cosmos(cfg: &CosmosConfig, log: &mut dyn FnMut(&str)) -> Result<Cosmo
         wlmap_io::write_reconstruction_fits(&p, &m.rec, &header)?;
         files.push(p);
     }
+    // Text tables: one `#` comment line of provenance (code version, configuration, seed), then
+    // the CSV header and rows (pandas `comment="#"`, astropy `ascii.read` skip it).
+    let stamp = format!("# {}\n", provenance(cfg));
     for (m, p) in all.iter().zip(&peaks) {
         let path = out.join(format!("peaks_{}.csv", m.name));
-        write_text(&path, &crate::peaks_csv(p))?;
+        write_text(&path, &format!("{stamp}{}", crate::peaks_csv(p)))?;
         files.push(path);
     }
     let p = out.join("matches.csv");
-    write_text(&p, &matches.csv)?;
+    write_text(&p, &format!("{stamp}{}", matches.csv))?;
     files.push(p);
     files.extend(write_figures(cfg, &binned, &all, &inside, massive)?);
     let p = out.join("summary.md");
@@ -456,6 +459,29 @@ fn write_figures(
     Ok(files)
 }
 
+/// Code version and every configuration value, seed included, on one line.
+pub fn provenance(cfg: &CosmosConfig) -> String {
+    format!(
+        "wlmap {} cosmos: data_dir = {}, realisations = {}, master_seed = {}, pixel_arcmin = {}, \
+         ks_sigma_arcmin = {}, wiener_iterations = {}, mrlens_k_sigma = {}, peak_snr = {}, \
+         peak_min_pixels = {}, match_radius_arcmin = {}, massive_m500_1e13msun = {}, \
+         massive_z_max = {}",
+        wlmap_core::CODE_VERSION,
+        cfg.data_dir.display(),
+        cfg.realisations,
+        cfg.master_seed,
+        cfg.pixel_arcmin,
+        cfg.ks_sigma_arcmin,
+        cfg.wiener_iterations,
+        cfg.mrlens_k_sigma,
+        cfg.peak_snr,
+        cfg.peak_min_pixels,
+        cfg.match_radius_arcmin,
+        cfg.massive_m500_1e13msun,
+        cfg.massive_z_max
+    )
+}
+
 /// The text of `summary.md`: the binning, the sign-test table and the peak/match table.
 fn summary_markdown(
     cfg: &CosmosConfig,
@@ -467,6 +493,7 @@ fn summary_markdown(
     let g = binned.shear.survey.grid;
     let (ra0, dec0) = binned.wcs.projection.centre_deg();
     let mut s = String::from("# COSMOS mass maps (wlmap)\n\n");
+    let _ = writeln!(s, "Produced by {}.\n", provenance(cfg));
     let _ = writeln!(
         s,
         "Catalogue: {} galaxies binned on {} x {} pixels of {}' (TAN about RA {ra0:.5}, Dec {dec0:.5}; +x towards decreasing RA); sigma_e,eff = {:.4}; {} masked pixels.\n",
