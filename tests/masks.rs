@@ -4,19 +4,22 @@
 //! noise; `cont` border: control-variate Monte-Carlo band noise). The study itself is `wlmap_study::mask_study` (docs: module doc there); GLIMPSE's
 //! statistics need hundreds of realisations and run in `cargo xtask masks`.
 //!
-//! Two criteria on all unmasked pixels, each a one-sided 3σ test on paired realisations (the
-//! three reconstructions of a realisation share its noise draw, so the ratios' standard errors
-//! come from the realisation-to-realisation scatter of the paired sums):
+//! Criteria on all unmasked pixels, each a one-sided 3σ test on paired realisations (the
+//! three reconstructions of a realisation share its noise draw, so the standard errors come
+//! from the realisation-to-realisation scatter of the paired quantities):
 //! - **not worse than unmasked**: E_masked / E_full ≤ 1 + 3 SE;
 //! - **the damage stays near the mask**: masked is better than losing the same information
-//!   evenly (every pixel's σ scaled by √(64/56)): (E_masked − E_uniform)/E_full + 3 SE < 0.
+//!   evenly (every pixel's σ scaled by √(64/56)): (E_masked − E_uniform)/E_full + 3 SE < 0;
+//! - with the method's detector (the quick preset's): **no more false detections outside the
+//!   strip** (mean masked − full ≤ 3 SE) and **the cluster is not lost** (≥ −3 SE).
 
 use wlmap_study::{mask_study, MaskStudyConfig};
 
-fn check(method: &str, realisations: u64) {
+fn check(method: &str, detector: Option<&str>, realisations: u64) {
     let t: toml::Table = toml::from_str(method).unwrap();
     let cfg = MaskStudyConfig {
         realisations,
+        detector: detector.map(|d| toml::from_str(d).unwrap()),
         ..Default::default()
     };
     let s = mask_study(&t, &cfg).unwrap();
@@ -41,28 +44,60 @@ fn check(method: &str, realisations: u64) {
     // The uniform loss itself is worse than the full data (a check of the comparator: the noise
     // grew by √(64/56)).
     assert!(all.uniform.0 > 1.0 + 3.0 * all.uniform.1);
+    assert_eq!(s.detections.is_some(), detector.is_some());
+    if let Some(d) = &s.detections {
+        let (df, se_f) = d.false_masked_minus_full;
+        let (dc, se_c) = d.cluster_masked_minus_full;
+        eprintln!(
+            "  false detections outside the strip full/masked/uniform {:?}, masked − full {df:+.3} ± {se_f:.3}; cluster rate {:?}",
+            d.false_outside, d.cluster_rate
+        );
+        assert!(
+            df <= 3.0 * se_f,
+            "{method}: {df:+.3} ± {se_f:.3} false detections"
+        );
+        assert!(
+            dc >= -3.0 * se_c,
+            "{method}: cluster rate {dc:+.3} ± {se_c:.3}"
+        );
+        // The counts are real: the cluster (5e14 M☉/h at z = 0.25) is found in most maps.
+        assert!(d.cluster_rate[0] > 0.5, "{:?}", d.cluster_rate);
+    }
 }
+
+const SNR_CLUMPS: &str = "kind = \"snr-clumps\"\nk = 3.0\nmin_pix = 1";
+const SUPPORT_CLUMPS: &str = "kind = \"support-clumps\"\nmin_pix = 2";
 
 /// Measured (256 realisations, release): masked/full 0.958 ± 0.002, uniform 1.091, masked −
 /// uniform −0.133 ± 0.002. Zero-filling removes the strip's noise, so near the strip the error
-/// drops (0.67 at 1–4 px) at the price of a signal bias there (docs/real-data.md).
+/// drops (0.67 at 1–4 px) at the price of a signal bias there (docs/real-data.md). False
+/// detections outside the strip (snr-clumps 3σ): 0.410 full, 0.324 masked per map.
 #[test]
 fn ks_with_a_masked_strip_is_not_worse_outside_it() {
-    check("name = \"ks\"", 64);
+    check(
+        "name = \"ks\"\nsmoothing_arcmin = 2.0",
+        Some(SNR_CLUMPS),
+        64,
+    );
 }
 
 /// Measured (256 realisations): masked/full 0.9997 ± 0.0008, uniform 1.024, masked − uniform
 /// −0.024 ± 0.001. (The previous 1.055 over 8 realisations was sampling noise: its SE was ≈ 0.05.)
 #[test]
 fn iterative_wiener_with_a_masked_strip_is_not_worse_outside_it() {
-    check("name = \"wiener\"\nspectrum = \"theory\"", 64);
+    // No detection: the masked iterative filter reports no single map noise σ for snr-clumps.
+    check("name = \"wiener\"\nspectrum = \"theory\"", None, 64);
 }
 
 /// Measured (256 realisations): masked/full 0.973 ± 0.005, uniform 1.133, masked − uniform
-/// −0.160 ± 0.006.
+/// −0.160 ± 0.006; false detections outside the strip 4.88 full, 4.55 masked per map.
 #[test]
 fn mrlens_with_a_masked_strip_is_not_worse_outside_it() {
-    check("name = \"mrlens\"\npreset = \"clean\"", 32);
+    check(
+        "name = \"mrlens\"\npreset = \"clean\"",
+        Some(SUPPORT_CLUMPS),
+        32,
+    );
 }
 
 /// The non-periodic (`cont`) starlet border: per-pixel band noise by control-variate Monte
@@ -73,6 +108,7 @@ fn mrlens_with_a_masked_strip_is_not_worse_outside_it() {
 fn mrlens_cont_border_with_a_masked_strip_is_not_worse_outside_it() {
     check(
         "name = \"mrlens\"\npreset = \"clean\"\nborder = \"cont\"",
+        Some(SUPPORT_CLUMPS),
         32,
     );
 }

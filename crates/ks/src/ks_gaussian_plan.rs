@@ -11,9 +11,13 @@ use wlmap_fourier::{Complex64, GaussianSmoother, KaiserSquires, SmoothBorder, Sm
 ///
 /// Output: `map` = G_σ * κ_E, `kappa_b` = G_σ * κ_B, `noise_sigma` = f σ_data with f from
 /// [`crate::smoothed_noise_factor`] and σ_data the data's per-component pixel σ (homogeneous
-/// noise) or, for per-pixel noise, sqrt(mean_x σ²(x)) with masked pixels (σ = ∞, shear set to
-/// 0) counted as 0 — the exact pixel-averaged variance for the unitary periodic case, since the
-/// operator is then circulant.
+/// noise) or, for per-pixel noise, the root mean square of σ(x) over the unmasked pixels
+/// (masked pixels: σ = ∞, shear set to 0 — zero-filling). Away from masks, where the data
+/// are, the map noise is then exact for uniform σ (the operator is circulant and its row sees
+/// only unmasked pixels); next to a mask the true map noise is lower, so a kσ threshold is
+/// conservative there. (The pixel average over the whole map, masked pixels counted as 0,
+/// under-states the noise where the data are by √(unmasked fraction) and raised the
+/// false-detection rate outside a 12.5 % strip by 37 %: docs/real-data.md §Masks.)
 ///
 /// Fast path: with a `Periodic` border and no padding the smoothing is a circular convolution
 /// with the folded kernel g, so it is applied in Fourier space inside the KS inversion,
@@ -176,22 +180,22 @@ fn prepare(data: &ShearMaps, shape: (usize, usize)) -> Result<Input<'_>> {
             let mut g1 = g1.into_owned();
             let mut g2 = g2.into_owned();
             let mut sum = 0.0;
-            let mut any = false;
+            let mut unmasked = 0usize;
             for ((s, a), b) in sig.iter().zip(g1.iter_mut()).zip(g2.iter_mut()) {
                 if s.is_finite() {
                     sum += s * s;
-                    any = true;
+                    unmasked += 1;
                 } else {
                     *a = 0.0;
                     *b = 0.0;
                 }
             }
-            if !any {
+            if unmasked == 0 {
                 return Err(Error::InvalidData(
                     "every pixel of the shear maps is masked".into(),
                 ));
             }
-            let sigma = (sum / sig.len() as f64).sqrt();
+            let sigma = (sum / unmasked as f64).sqrt();
             Ok(Input {
                 gamma1: Cow::Owned(g1),
                 gamma2: Cow::Owned(g2),
@@ -504,9 +508,9 @@ mod tests {
     }
 
     #[test]
-    fn masked_pixels_carry_no_data_and_lower_the_mean_noise() {
+    fn masked_pixels_carry_no_data_and_keep_the_noise_of_the_unmasked_ones() {
         // Per-pixel σ with a masked (σ = ∞, NaN shear) quarter: the map is that of the shear
-        // with zeros there, and σ_data² = (3/4) σ² (mean over pixels, masked = 0).
+        // with zeros there, and σ_data = σ, the RMS over the unmasked pixels (all 0.2).
         let (ny, nx) = (32, 32);
         let p = plan(KsParams::default(), Grid::new(nx, ny, 1.0).unwrap());
         let mut rng = Pcg64::seed_from_u64(5);
@@ -543,7 +547,7 @@ mod tests {
             .unwrap();
         assert_eq!(rec.map, want.map);
         let s = rec.noise_sigma.unwrap()[0];
-        assert!((s / (p.noise_factor() * 0.2 * 0.75f64.sqrt()) - 1.0).abs() < 1e-14);
+        assert!((s / (p.noise_factor() * 0.2) - 1.0).abs() < 1e-14);
     }
 
     #[test]

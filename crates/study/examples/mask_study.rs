@@ -15,21 +15,35 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use wlmap_study::{mask_study, mask_study_table, write_atomic, MaskStudyConfig};
 
-const METHODS: [(&str, &str); 5] = [
-    ("KS + Gaussian (zero-filled)", "name = \"ks\""),
+/// (label, reconstructor, detector): the methods and detectors of the `quick` preset. The
+/// iterative (masked) Wiener filter reports no map noise σ (it varies across the map), so its
+/// snr-clumps detection is not run ("").
+const METHODS: [(&str, &str, &str); 5] = [
+    (
+        "KS + Gaussian (zero-filled)",
+        "name = \"ks\"\nsmoothing_arcmin = 2.0",
+        "kind = \"snr-clumps\"\nk = 3.0\nmin_pix = 1",
+    ),
     (
         "Wiener (iterative, theory spectrum)",
         "name = \"wiener\"\nspectrum = \"theory\"",
+        "",
     ),
     (
-        "MRLens (clean preset)",
+        "MRLens 3σ (clean preset)",
         "name = \"mrlens\"\npreset = \"clean\"",
+        "kind = \"support-clumps\"\nmin_pix = 2",
     ),
     (
-        "MRLens (cont border, Monte-Carlo band noise)",
+        "MRLens 3σ (cont border, Monte-Carlo band noise)",
         "name = \"mrlens\"\npreset = \"clean\"\nborder = \"cont\"",
+        "kind = \"support-clumps\"\nmin_pix = 2",
     ),
-    ("GLIMPSE (κ per source bin)", "name = \"glimpse\""),
+    (
+        "GLIMPSE 4σ (κ per source bin)",
+        "name = \"glimpse\"",
+        "kind = \"clumps\"\nmin_level = 1.0",
+    ),
 ];
 
 fn main() {
@@ -83,10 +97,19 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     writeln!(md, "|---|---|---|---|---|")?;
     let mut verdicts = String::new();
+    let mut detections = String::new();
     let mut failed = false;
-    for (label, table) in METHODS {
+    for (label, table, detector) in METHODS {
         let t0 = std::time::Instant::now();
         let t: toml::Table = toml::from_str(table)?;
+        let cfg = MaskStudyConfig {
+            detector: if detector.is_empty() {
+                None
+            } else {
+                Some(toml::from_str(detector)?)
+            },
+            ..cfg.clone()
+        };
         let s = mask_study(&t, &cfg)?;
         eprintln!("[mask study] {label}: {:.1} s", t0.elapsed().as_secs_f64());
         md.push_str(&mask_study_table(label, &s));
@@ -104,6 +127,31 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                 word(local)
             )?;
         }
+        if let Some(d) = &s.detections {
+            let (df, se_f) = d.false_masked_minus_full;
+            let (dc, se_c) = d.cluster_masked_minus_full;
+            let no_more_false = df <= 3.0 * se_f;
+            let cluster_kept = dc >= -3.0 * se_c;
+            failed |= !(no_more_false && cluster_kept);
+            let word = |ok: bool| if ok { "pass" } else { "FAIL" };
+            writeln!(
+                detections,
+                "| {label} | {:.3} / {:.3} / {:.3} | {:.3} / {:.3} / {:.3} | {df:+.3} ± {se_f:.3} | {} | {} |",
+                d.cluster_rate[0],
+                d.cluster_rate[1],
+                d.cluster_rate[2],
+                d.false_outside[0],
+                d.false_outside[1],
+                d.false_outside[2],
+                word(no_more_false),
+                word(cluster_kept)
+            )?;
+        } else {
+            writeln!(
+                detections,
+                "| {label} | — | — | — | not run: no uniform map noise σ for snr-clumps | — |"
+            )?;
+        }
     }
     writeln!(
         md,
@@ -112,6 +160,15 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
          better than the uniform loss |\n|---|---|---|---|---|"
     )?;
     md.push_str(&verdicts);
+    writeln!(
+        md,
+        "\n## Detections (the quick preset's detectors; paper truth box and edge margin)\n\n\
+         Cluster detection rate and mean false detections per map with the centroid outside \
+         the strip, full / masked / uniform; verdicts one-sided 3σ on the paired differences.\n\n\
+         | method | cluster rate | false outside the strip | masked − full false | \
+         not more false detections | cluster not lost |\n|---|---|---|---|---|---|"
+    )?;
+    md.push_str(&detections);
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }

@@ -19,6 +19,11 @@
 //!
 //! A method that handles masks correctly confines the damage to the neighbourhood of the strip:
 //! over the unmasked pixels it is not worse than losing the same information uniformly.
+//!
+//! With a detector ([`MaskStudyConfig::detector`]) the study also counts, per reconstruction,
+//! the cluster detections (the paper's truth box, `Classifier::paper()`) and the false
+//! detections whose centroid lies outside the strip (its column at distance ≥ 1), and reports
+//! their means over the realisations with the paired standard errors of masked − full.
 
 use ndarray::{Array2, Array3, Axis};
 use wlmap_core::{Dimensionality, NoiseSigma, Quantity, Reconstruction, ShearMaps};
@@ -40,6 +45,8 @@ pub struct MaskStudyConfig {
     pub master_seed: u64,
     /// Distance bands `[lo, hi]` (pixels from the strip, periodic), each reported separately.
     pub bands: Vec<(usize, usize)>,
+    /// A registry detector table (`{ kind = "…", … }`) for the detection counts; `None`: none.
+    pub detector: Option<toml::Table>,
 }
 
 impl Default for MaskStudyConfig {
@@ -53,6 +60,7 @@ impl Default for MaskStudyConfig {
             realisations: 64,
             master_seed: 77,
             bands: vec![(1, 4), (5, 8), (9, 16), (17, 32), (1, 64)],
+            detector: None,
         }
     }
 }
@@ -72,6 +80,19 @@ pub struct BandRatio {
     pub masked_minus_uniform: (f64, f64),
 }
 
+/// Detection counts per reconstruction (means over the realisations).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DetectionCounts {
+    /// Fraction of realisations with the cluster detected: full, masked, uniform.
+    pub cluster_rate: [f64; 3],
+    /// Mean number of false detections outside the strip: full, masked, uniform.
+    pub false_outside: [f64; 3],
+    /// Mean of (masked − full) false detections outside the strip, and its standard error.
+    pub false_masked_minus_full: (f64, f64),
+    /// Mean of (masked − full) cluster detection (0/1), and its standard error.
+    pub cluster_masked_minus_full: (f64, f64),
+}
+
 /// The study's result for one method.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MaskStudy {
@@ -81,6 +102,8 @@ pub struct MaskStudy {
     pub masked_fraction: f64,
     /// One entry per band of [`MaskStudyConfig::bands`].
     pub bands: Vec<BandRatio>,
+    /// Detection counts, when a detector was given.
+    pub detections: Option<DetectionCounts>,
 }
 
 /// Periodic distance (pixels) of column `x` from the strip `[a, b)` of a row of `nx` columns;
@@ -189,6 +212,10 @@ impl KappaView {
     }
 }
 
+/// One realisation's (cluster detected 0/1, false detections outside the strip) for the full,
+/// masked and uniform inputs.
+type Counts = [(f64, f64); 3];
+
 /// Runs the study for the method built from `method` (a registry table).
 pub fn mask_study(method: &toml::Table, cfg: &MaskStudyConfig) -> Result<MaskStudy, StudyError> {
     let label = method
@@ -220,6 +247,11 @@ pub fn mask_study(method: &toml::Table, cfg: &MaskStudyConfig) -> Result<MaskStu
         label: label.clone(),
         source,
     };
+    let detector = match &cfg.detector {
+        Some(t) => Some(crate::registry::build_detector(t).map_err(config_err)?),
+        None => None,
+    };
+    let classifier = wlmap_detect::Classifier::paper();
     let plan = rec.plan(sim.survey()).map_err(method_err)?;
     let two_d = rec.dimensionality() == Dimensionality::TwoD;
     let prepare = |d: &ShearMaps| if two_d { d.projected() } else { d.clone() };
@@ -242,6 +274,8 @@ pub fn mask_study(method: &toml::Table, cfg: &MaskStudyConfig) -> Result<MaskStu
     let nbands = cfg.bands.len();
     // sums[band][realisation] = (full, masked, uniform)
     let mut sums = vec![vec![[0.0f64; 3]; cfg.realisations as usize]; nbands];
+    // counts[realisation][input] = (cluster detected, false detections outside the strip)
+    let mut counts: Vec<Counts> = vec![[(0.0, 0.0); 3]; cfg.realisations as usize];
     for r in 0..cfg.realisations {
         let d = sim.realisation(cfg.master_seed, r);
         let inputs = [
@@ -250,8 +284,23 @@ pub fn mask_study(method: &toml::Table, cfg: &MaskStudyConfig) -> Result<MaskStu
             prepare(&scale_noise(&d, noiseless, f)?),
         ];
         for (k, input) in inputs.iter().enumerate() {
-            let map = plan.reconstruct(input).map_err(method_err)?.map;
-            let kappa = view.kappa(&map);
+            let rec = plan.reconstruct(input).map_err(method_err)?;
+            if let Some(det) = &detector {
+                let found = det.detect(&rec).map_err(method_err)?;
+                let c = classifier.classify(&found, nx, sim.survey().grid.ny);
+                let outside = found
+                    .iter()
+                    .zip(&c.labels)
+                    .filter(|(d, l)| {
+                        **l == wlmap_detect::DetectionClass::False && {
+                            let x = (d.x.round() as i64).rem_euclid(nx as i64) as usize;
+                            dist[x] != 0
+                        }
+                    })
+                    .count();
+                counts[r as usize][k] = (f64::from(u8::from(c.detected())), outside as f64);
+            }
+            let kappa = view.kappa(&rec.map);
             for ((b, y, x), v) in kappa.indexed_iter() {
                 let dd = dist[x];
                 if dd == 0 {
@@ -285,10 +334,26 @@ pub fn mask_study(method: &toml::Table, cfg: &MaskStudyConfig) -> Result<MaskStu
             }
         })
         .collect();
+    let detections = detector.as_ref().map(|_| {
+        let n = counts.len() as f64;
+        let mean = |f: &dyn Fn(&Counts) -> f64| counts.iter().map(f).sum::<f64>() / n;
+        let paired = |f: &dyn Fn(&Counts) -> f64| {
+            let m = mean(f);
+            let var = counts.iter().map(|c| (f(c) - m).powi(2)).sum::<f64>() / (n - 1.0);
+            (m, (var / n).sqrt())
+        };
+        DetectionCounts {
+            cluster_rate: [0, 1, 2].map(|k| mean(&|c| c[k].0)),
+            false_outside: [0, 1, 2].map(|k| mean(&|c| c[k].1)),
+            false_masked_minus_full: paired(&|c| c[1].1 - c[0].1),
+            cluster_masked_minus_full: paired(&|c| c[1].0 - c[0].0),
+        }
+    });
     Ok(MaskStudy {
         realisations: cfg.realisations,
         masked_fraction: masked_cols as f64 / nx as f64,
         bands,
+        detections,
     })
 }
 
