@@ -85,8 +85,12 @@ fn ks_with_a_masked_strip_is_not_worse_outside_it() {
 /// −0.024 ± 0.001. (The previous 1.055 over 8 realisations was sampling noise: its SE was ≈ 0.05.)
 #[test]
 fn iterative_wiener_with_a_masked_strip_is_not_worse_outside_it() {
-    // No detection: the masked iterative filter reports no single map noise σ for snr-clumps.
-    check("name = \"wiener\"\nspectrum = \"theory\"", None, 64);
+    // snr-clumps uses the masked filter's reported σ: the direct filter's at the unmasked RMS σ.
+    check(
+        "name = \"wiener\"\nspectrum = \"theory\"",
+        Some(SNR_CLUMPS),
+        64,
+    );
 }
 
 /// Measured (256 realisations): masked/full 0.973 ± 0.005, uniform 1.133, masked − uniform

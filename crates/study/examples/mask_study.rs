@@ -15,9 +15,8 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use wlmap_study::{mask_study, mask_study_table, write_atomic, MaskStudyConfig};
 
-/// (label, reconstructor, detector): the methods and detectors of the `quick` preset. The
-/// iterative (masked) Wiener filter reports no map noise σ (it varies across the map), so its
-/// snr-clumps detection is not run ("").
+/// (label, reconstructor, detector): the methods and detectors of the `quick` preset ("": no
+/// detection).
 const METHODS: [(&str, &str, &str); 5] = [
     (
         "KS + Gaussian (zero-filled)",
@@ -27,7 +26,7 @@ const METHODS: [(&str, &str, &str); 5] = [
     (
         "Wiener (iterative, theory spectrum)",
         "name = \"wiener\"\nspectrum = \"theory\"",
-        "",
+        "kind = \"snr-clumps\"\nk = 3.0\nmin_pix = 1",
     ),
     (
         "MRLens 3σ (clean preset)",
@@ -147,10 +146,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                 word(cluster_kept)
             )?;
         } else {
-            writeln!(
-                detections,
-                "| {label} | — | — | — | not run: no uniform map noise σ for snr-clumps | — |"
-            )?;
+            writeln!(detections, "| {label} | — | — | — | not run | — |")?;
         }
     }
     writeln!(

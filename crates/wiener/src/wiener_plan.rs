@@ -28,8 +28,11 @@ pub(crate) enum SignalPrior {
 /// Output: `map` = filtered κ_E, `kappa_b` = filtered κ_B, `noise_sigma` = σ sqrt((1/N) Σ_{k≠0}
 /// W_E(k)²) (exact for white noise of σ per component, see `WienerFilter::noise_factor`) for
 /// the direct filter and for the iterative one with uniform weights (where it equals the
-/// direct filter); `None` for the iterative filter with masks or non-uniform noise, whose
-/// output noise is neither white nor known in closed form.
+/// direct filter). With masks or non-uniform noise the output noise is neither white nor known
+/// in closed form; `noise_sigma` is then the direct filter's σ for the root-mean-square σ of
+/// the unmasked pixels — the map noise away from masks when σ is uniform there (lower next to
+/// a mask, so a kσ threshold is conservative there) — flagged by the diagnostic
+/// `noise_sigma_approximate` = 1.
 ///
 /// Mode `auto` runs the direct filter for homogeneous noise (`NoiseSigma::PerBin`) and the
 /// iterative one for per-pixel noise; `direct` refuses per-pixel noise; `iterative` runs the
@@ -253,8 +256,8 @@ impl WienerPlan {
         observer: impl FnMut(usize, &[Complex64]),
     ) -> Result<(Reconstruction, SolverState<'_>)> {
         let n = input.gamma.len();
-        let (weights, tau, pn_data, uniform) = match &input.noise {
-            InputNoise::Uniform(s) => (vec![1.0; n], s * s, s * s, true),
+        let (weights, tau, pn_data, uniform, pn_unmasked) = match &input.noise {
+            InputNoise::Uniform(s) => (vec![1.0; n], s * s, s * s, true, s * s),
             InputNoise::PerPixel(sig) => {
                 let tau = sig
                     .iter()
@@ -272,17 +275,32 @@ impl WienerPlan {
                     .sum::<f64>()
                     / n as f64;
                 let uniform = w.iter().all(|&v| v == 1.0);
-                (w, tau, mean_var, uniform)
+                let unmasked = sig.iter().filter(|s| s.is_finite()).count();
+                (
+                    w,
+                    tau,
+                    mean_var,
+                    uniform,
+                    mean_var * n as f64 / unmasked as f64,
+                )
             }
         };
         let mut ws = self.ks.fft().workspace();
         let mut work = vec![Complex64::new(0.0, 0.0); n];
-        let filter = match &self.prior {
-            SignalPrior::Fixed(_) => self.filter_for(tau, pn_data, &[]),
+        // The solver's filter (noise power τ) and, for the reported σ, the direct filter at
+        // the unmasked pixels' mean noise power.
+        let (filter, far_factor) = match &self.prior {
+            SignalPrior::Fixed(_) => (
+                self.filter_for(tau, pn_data, &[]),
+                self.filter_for(pn_unmasked, pn_data, &[]).noise_factor(),
+            ),
             SignalPrior::Estimated(_) => {
                 work.copy_from_slice(&input.gamma);
                 self.ks_spectrum(&mut work, &mut ws)?;
-                self.filter_for(tau, pn_data, &work)
+                (
+                    self.filter_for(tau, pn_data, &work),
+                    self.filter_for(pn_unmasked, pn_data, &work).noise_factor(),
+                )
             }
         };
         let mut xhat = vec![Complex64::new(0.0, 0.0); n];
@@ -304,9 +322,17 @@ impl WienerPlan {
             observer,
         )?;
         let mut r = self.output(xhat, &mut ws)?;
-        r.noise_sigma = uniform.then(|| vec![tau.sqrt() * filter.noise_factor()]);
+        r.noise_sigma = Some(vec![if uniform {
+            tau.sqrt() * filter.noise_factor()
+        } else {
+            pn_unmasked.sqrt() * far_factor
+        }]);
         r.diagnostics = vec![
             ("iterative".into(), 1.0),
+            (
+                "noise_sigma_approximate".into(),
+                if uniform { 0.0 } else { 1.0 },
+            ),
             ("iterations".into(), iterations as f64),
             ("relative_change".into(), relative_change),
             ("tau".into(), tau),

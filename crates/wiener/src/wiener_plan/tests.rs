@@ -233,7 +233,7 @@ fn masked_iterations_decrease_the_objective_monotonically() {
                     s2[[y, x]] + s * normal(&mut rng)
                 };
             }
-            let data = ShearMaps::new(g1, g2, NoiseSigma::PerPixel(sig)).unwrap();
+            let data = ShearMaps::new(g1, g2, NoiseSigma::PerPixel(sig.clone())).unwrap();
             let p = plan(
                 WienerParams {
                     iterations: 30,
@@ -249,10 +249,25 @@ fn masked_iterations_decrease_the_objective_monotonically() {
                 .unwrap();
             let (filter, weights) = fw.expect("per-pixel noise runs the iterative solver");
             assert_eq!(iterates.len(), 30);
-            assert!(
-                rec.noise_sigma.is_none(),
-                "non-uniform weights: σ not known"
-            );
+            // Non-uniform weights: the reported σ is the direct filter's at the unmasked pixels'
+            // RMS σ, flagged approximate. For the flat (data-independent) prior that is exactly
+            // the σ the direct filter reports for homogeneous data of that σ.
+            assert_eq!(rec.diagnostic("noise_sigma_approximate"), Some(1.0));
+            let s = rec.noise_sigma.as_ref().unwrap()[0];
+            assert!(s.is_finite() && s > 0.0);
+            if params.spectrum == flat(0.003).spectrum {
+                let finite: Vec<f64> = sig.iter().copied().filter(|v| v.is_finite()).collect();
+                let rms = (finite.iter().map(|v| v * v).sum::<f64>() / finite.len() as f64).sqrt();
+                let zero = |g: &Array3<f64>| g.mapv(|v| if v.is_finite() { v } else { 0.0 });
+                let homogeneous = ShearMaps::new(
+                    zero(&data.gamma1),
+                    zero(&data.gamma2),
+                    NoiseSigma::PerBin(vec![rms]),
+                )
+                .unwrap();
+                let direct = p.reconstruct(&homogeneous).unwrap();
+                assert!((s / direct.noise_sigma.unwrap()[0] - 1.0).abs() < 1e-12);
+            }
             assert!(weights.contains(&0.0) && weights.iter().any(|&w| w < 0.9));
             let zero = vec![Complex64::new(0.0, 0.0); ny * nx];
             let mut last = objective(&p.ks, &filter, &weights, &input.gamma, &zero, &p.mirror);
