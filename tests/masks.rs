@@ -1,8 +1,9 @@
 //! Masks (issue 7): reconstructions of data with a masked strip (σ = ∞, no galaxies) against
-//! those of the unmasked data, outside the strip, for the 2D methods — KS + Gaussian (masked
-//! pixels zero-filled), iterative Wiener (zero weights), MRLens (clean preset: exact per-pixel band
-//! noise; `cont` border: control-variate Monte-Carlo band noise). The study itself is `wlmap_study::mask_study` (docs: module doc there); GLIMPSE's
-//! statistics need hundreds of realisations and run in `cargo xtask masks`.
+//! those of the unmasked data, outside the strip: KS + Gaussian (masked pixels zero-filled),
+//! iterative Wiener (zero weights), MRLens (clean preset: exact per-pixel band noise; `cont`
+//! border: control-variate Monte-Carlo band noise) and GLIMPSE (detections only). The study
+//! itself is `wlmap_study::mask_study` (docs: module doc there). GLIMPSE's map-error statistics
+//! need hundreds of realisations and run in `cargo xtask masks`.
 //!
 //! Criteria on all unmasked pixels, each a one-sided 3σ test on paired realisations (the
 //! three reconstructions of a realisation share its noise draw, so the standard errors come
@@ -115,4 +116,30 @@ fn mrlens_cont_border_with_a_masked_strip_is_not_worse_outside_it() {
         Some(SUPPORT_CLUMPS),
         32,
     );
+}
+
+/// GLIMPSE (4σ, `clumps` min_level 1): its catalogue outside the strip is not worse — measured
+/// (512 realisations) 2.518 false detections per map unmasked, 2.516 masked, cluster rate 0.998 →
+/// 1.000 — but its map error is, next to the strip (1.50 ± 0.13 at 1–4 px, 1.053 ± 0.014 over the
+/// unmasked pixels; the information lost by an unbiased fit, docs/real-data.md §Masks). Only the
+/// detection criteria are asserted here; `cargo xtask masks` reports the map verdicts.
+#[test]
+fn glimpse_with_a_masked_strip_finds_no_more_false_detections_outside_it() {
+    let t: toml::Table = toml::from_str("name = \"glimpse\"").unwrap();
+    let cfg = MaskStudyConfig {
+        realisations: 16,
+        detector: Some(toml::from_str("kind = \"clumps\"\nmin_level = 1.0").unwrap()),
+        ..Default::default()
+    };
+    let s = mask_study(&t, &cfg).unwrap();
+    let d = s.detections.unwrap();
+    let (df, se_f) = d.false_masked_minus_full;
+    let (dc, se_c) = d.cluster_masked_minus_full;
+    eprintln!(
+        "GLIMPSE false outside {:?}, masked − full {df:+.3} ± {se_f:.3}; cluster {:?}",
+        d.false_outside, d.cluster_rate
+    );
+    assert!(df <= 3.0 * se_f, "{df:+.3} ± {se_f:.3} false detections");
+    assert!(dc >= -3.0 * se_c, "cluster rate {dc:+.3} ± {se_c:.3}");
+    assert!(d.cluster_rate[0] > 0.5 && d.false_outside[0] > 0.0);
 }
