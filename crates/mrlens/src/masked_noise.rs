@@ -449,4 +449,48 @@ mod tests {
         let periodic = per.noise_kernels.band_sigma(&per, &var).unwrap();
         assert!(worst_deviation(&cv, &periodic, n_mc) > 10.0);
     }
+
+    #[test]
+    fn estimated_noise_levels_ignore_per_pixel_sigma_but_refuse_masks() {
+        // The compat preset (cont border, map_std): inhomogeneous unmasked σ runs the
+        // homogeneous path (the level is measured on the map, the data's σ unused), exactly as
+        // with the same shear declared homogeneous; a masked pixel is refused, naming it.
+        use wlmap_core::{NoiseSigma, Plan, ShearMaps};
+        let survey = wlmap_core::Survey::new(
+            Grid::new(32, 32, 1.0).unwrap(),
+            vec![RedshiftBin::single_plane(1.0, 30.0)],
+            0.25,
+            Cosmology::paper(),
+        )
+        .unwrap();
+        let p = MrLens::new(MrLensParams {
+            scales: 4,
+            preset: crate::Preset::Compat,
+            ..MrLensParams::default()
+        })
+        .unwrap()
+        .plan_mrlens(&survey)
+        .unwrap();
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(8);
+        let g = |rng: &mut rand_pcg::Pcg64| {
+            ndarray::Array3::from_shape_fn((1, 32, 32), |_| rng.random_range(-0.1..0.1))
+        };
+        let (g1, g2) = (g(&mut rng), g(&mut rng));
+        let sig = ndarray::Array3::from_shape_fn((1, 32, 32), |(_, y, _)| 0.04 + 0.001 * y as f64);
+        let per_pixel =
+            ShearMaps::new(g1.clone(), g2.clone(), NoiseSigma::PerPixel(sig.clone())).unwrap();
+        let homogeneous =
+            ShearMaps::new(g1.clone(), g2.clone(), NoiseSigma::PerBin(vec![0.05])).unwrap();
+        assert_eq!(
+            p.reconstruct(&per_pixel).unwrap().map,
+            p.reconstruct(&homogeneous).unwrap().map
+        );
+        let mut masked = sig;
+        masked[[0, 7, 3]] = f64::INFINITY;
+        let e = p
+            .reconstruct(&ShearMaps::new(g1, g2, NoiseSigma::PerPixel(masked)).unwrap())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("x=3, y=7") && e.contains("known"), "{e}");
+    }
 }

@@ -399,9 +399,11 @@ impl MrLensPlan {
         }
         let known = Self::data_sigma(d)?;
         let mut sc = self.scratch();
-        // Per-pixel noise (masks or inhomogeneous σ): the exact band noise for the periodic
-        // border, Monte Carlo for the others (crate::masked_noise); masked shear set to 0.
-        // Uniform per-pixel noise without masks is the homogeneous case.
+        // Per-pixel noise (masks, or inhomogeneous σ with noise_level = "known"): the exact band
+        // noise for the periodic border, Monte Carlo for the others (crate::masked_noise);
+        // masked shear set to 0. Uniform per-pixel noise without masks is the homogeneous case,
+        // and so is unmasked inhomogeneous noise with a noise level estimated from the map
+        // (that estimator ignores the data's σ, as Sparse2D does).
         let mut band_sigma = None;
         let mut filled = None;
         if let NoiseSigma::PerPixel(a) = &d.noise {
@@ -410,7 +412,9 @@ impl MrLensPlan {
                 .find(|(_, v)| !v.is_finite())
                 .map(|((_, y, x), _)| (x, y));
             let uniform = first_masked.is_none() && a.iter().all(|v| *v == a[[0, 0, 0]]);
-            if !uniform {
+            if !uniform
+                && (first_masked.is_some() || self.switches.noise_level == NoiseLevel::Known)
+            {
                 self.check_per_pixel_support(first_masked)?;
                 let sigma: Vec<f64> = a
                     .iter()
