@@ -14,22 +14,12 @@ fn catalogue() -> PathBuf {
     ))
 }
 
+/// The example's own binning (`wlmap_survey::glimpse_catalog_config`: 5 bins, 0.5′ pixels) with
+/// the orientation under test.
 fn config(orientation: Orientation, e1: &str, e2: &str) -> CatalogConfig {
     CatalogConfig {
-        ra_column: "ra_gal".into(),
-        dec_column: "dec_gal".into(),
-        e1_column: e1.into(),
-        e2_column: e2.into(),
-        position_unit: wlmap_io::AngleUnit::Arcmin,
         orientation,
-        e1_sign: Some(1),
-        e2_sign: Some(1),
-        pixel_arcmin: 0.5,
-        z_phot_column: Some("z_phot".into()),
-        z_err_column: Some("z_sig".into()),
-        z_true_column: Some("z".into()),
-        n_z_bins: Some(5),
-        ..CatalogConfig::default()
+        ..wlmap_survey::glimpse_catalog_config(e1, e2, 5, 0.5, None)
     }
 }
 
