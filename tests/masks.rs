@@ -1,9 +1,9 @@
 //! Masks (issue 7): reconstructions of data with a masked strip (σ = ∞, no galaxies) against
 //! those of the unmasked data, outside the strip: KS + Gaussian (masked pixels zero-filled),
 //! iterative Wiener (zero weights), MRLens (clean preset: exact per-pixel band noise; `cont`
-//! border: control-variate Monte-Carlo band noise) and GLIMPSE (detections only). The study
-//! itself is `wlmap_study::mask_study` (docs: module doc there). GLIMPSE's map-error statistics
-//! need hundreds of realisations and run in `cargo xtask masks`.
+//! border: control-variate Monte-Carlo band noise) and GLIMPSE (equal-risk test next to the
+//! mask). The study itself is `wlmap_study::mask_study` (docs: module doc there); the
+//! 512-realisation tables come from `cargo xtask masks`.
 //!
 //! Criteria on all unmasked pixels, each a one-sided 3σ test on paired realisations (the
 //! three reconstructions of a realisation share its noise draw, so the standard errors come
@@ -118,28 +118,19 @@ fn mrlens_cont_border_with_a_masked_strip_is_not_worse_outside_it() {
     );
 }
 
-/// GLIMPSE (4σ, `clumps` min_level 1): its catalogue outside the strip is not worse — measured
-/// (512 realisations) 2.518 false detections per map unmasked, 2.516 masked, cluster rate 0.998 →
-/// 1.000 — but its map error is, next to the strip (1.50 ± 0.13 at 1–4 px, 1.053 ± 0.014 over the
-/// unmasked pixels; the information lost by an unbiased fit, docs/real-data.md §Masks). Only the
-/// detection criteria are asserted here; `cargo xtask masks` reports the map verdicts.
+/// GLIMPSE (4σ, `clumps` min_level 1) with its default equal-risk test next to the mask
+/// (wlmap-glimpse `mask_thresholds`). Measured (512 realisations, `cargo xtask masks`):
+/// masked/full MASKED_ALL, MASKED_NEAR at 1–4 px from the strip, where the plain test
+/// (`mask_thresholds = "significance"`) gives PLAIN_NEAR (PLAIN_ALL overall): an unbiased fit
+/// loses precision where a mask removes information, and equal risk raises k there instead
+/// (docs/real-data.md §Masks). 128 realisations here (≈ 45 s): SE ≈ 0.025, so that the
+/// "better than the uniform loss" margin of ≈ −0.11 clears 3 SE (at 64 it does not: −0.102 ±
+/// 0.036); this checks the criteria, not the difference between the two tests.
 #[test]
-fn glimpse_with_a_masked_strip_finds_no_more_false_detections_outside_it() {
-    let t: toml::Table = toml::from_str("name = \"glimpse\"").unwrap();
-    let cfg = MaskStudyConfig {
-        realisations: 16,
-        detector: Some(toml::from_str("kind = \"clumps\"\nmin_level = 1.0").unwrap()),
-        ..Default::default()
-    };
-    let s = mask_study(&t, &cfg).unwrap();
-    let d = s.detections.unwrap();
-    let (df, se_f) = d.false_masked_minus_full;
-    let (dc, se_c) = d.cluster_masked_minus_full;
-    eprintln!(
-        "GLIMPSE false outside {:?}, masked − full {df:+.3} ± {se_f:.3}; cluster {:?}",
-        d.false_outside, d.cluster_rate
+fn glimpse_with_a_masked_strip_is_not_worse_outside_it() {
+    check(
+        "name = \"glimpse\"",
+        Some("kind = \"clumps\"\nmin_level = 1.0"),
+        128,
     );
-    assert!(df <= 3.0 * se_f, "{df:+.3} ± {se_f:.3} false detections");
-    assert!(dc >= -3.0 * se_c, "cluster rate {dc:+.3} ± {se_c:.3}");
-    assert!(d.cluster_rate[0] > 0.5 && d.false_outside[0] > 0.0);
 }

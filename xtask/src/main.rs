@@ -10,9 +10,10 @@
 //!   `wlmap-survey`): bins the catalogue, KS + Gaussian, Wiener and MRLens maps with
 //!   random-rotation significance, peaks cross-matched with the X-ray groups, figures and
 //!   tables in `results/cosmos/`; then the catalogue-binning benchmark (one core).
-//! - `cargo xtask masks [--realisations N] [--out FILE]`: the masked-strip study of the methods
-//!   (docs/real-data.md §Masks; the `mask_study` example of wlmap-study, release), a Markdown
-//!   table in `results/masks/masks.md`; exits non-zero if a method fails a verdict.
+//! - `cargo xtask masks [--realisations N] [--out FILE] [--only TEXT]`: the masked-strip study
+//!   of the methods (docs/real-data.md §Masks; the `mask_study` example of wlmap-study,
+//!   release; `--only` keeps the methods whose label contains TEXT), a Markdown table in
+//!   `results/masks/masks.md`; exits non-zero if a judged method fails a verdict.
 
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
@@ -29,7 +30,7 @@ fn main() -> Result<()> {
             println!("usage: cargo xtask compare [--preset quick|paper | --config FILE] [--out DIR] [--threads N]");
             println!("       cargo xtask bench");
             println!("       cargo xtask cosmos [--data DIR] [--out DIR] [--realisations N]");
-            println!("       cargo xtask masks [--realisations N] [--out FILE]");
+            println!("       cargo xtask masks [--realisations N] [--out FILE] [--only TEXT]");
             Ok(())
         }
         Some(other) => bail!("unknown xtask `{other}` (available: compare, bench, cosmos, masks)"),
@@ -167,10 +168,12 @@ fn masks(args: &[String]) -> Result<()> {
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
-            "--realisations" | "--out" => {
+            "--realisations" | "--out" | "--only" => {
                 it.next().with_context(|| format!("{a} needs a value"))?;
             }
-            other => bail!("unknown option `{other}` for masks"),
+            other => bail!(
+                "unknown option `{other}` for masks (--realisations N, --out FILE, --only TEXT)"
+            ),
         }
     }
     eprintln!("[xtask] masked-strip study (release)");

@@ -21,7 +21,9 @@
 //! On periodic, unmasked grids the data term is the per-pixel line-of-sight matrix
 //! M = QᵀS⁻¹Q (§5, [`normal_apply_fast`]); masks and per-pixel noise use the FFT operator
 //! ([`FftOperator`]) with exact per-pixel noise levels ([`analytic_levels_per_pixel`]) or
-//! Monte-Carlo ones.
+//! Monte-Carlo ones; next to masked pixels the test is raised to equal risk
+//! ([`equal_risk_factors`], `mask_thresholds`), so that a mask does not make the map worse
+//! where the data are.
 //!
 //! ```
 //! use wlmap_core::{Cosmology, Grid, NoiseSigma, Plan, Reconstructor, ShearMaps, Survey};
@@ -46,6 +48,7 @@ mod fast_gradient;
 mod fft_operator;
 mod gram;
 mod line_of_sight;
+mod mask_risk;
 mod method;
 mod noise_levels;
 mod params;
@@ -62,12 +65,15 @@ pub use fast_gradient::{data_term_fast, gradient_fast, normal_apply_fast};
 pub use fft_operator::{complex_shear, FftOperator, OperatorWorkspace, Weights};
 pub use gram::{FastGram, FftGram, GramColumns};
 pub use line_of_sight::LineOfSight;
+pub use mask_risk::{equal_risk_factors, equal_risk_k, filled_weights, tail_risk, K_MAX};
 pub use method::Glimpse;
 pub use noise_levels::{
-    analytic_levels, analytic_levels_per_pixel, draw_noise, monte_carlo_levels, MonteCarloLevels,
-    NoiseLevels,
+    analytic_levels, analytic_levels_per_pixel, draw_noise, monte_carlo_levels,
+    weighted_filter_energy, MonteCarloLevels, NoiseLevels,
 };
-pub use params::{AtomLattice, GlimpseParams, Operator, Preconditioner, Solver, Thresholds};
+pub use params::{
+    AtomLattice, GlimpseParams, MaskThresholds, Operator, Preconditioner, Solver, Thresholds,
+};
 pub use plan::GlimpsePlan;
 pub use power_iteration::{power_iteration, PowerIteration};
 pub use projected_gradient::{projected_gradient, PgReport};

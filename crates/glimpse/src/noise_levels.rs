@@ -71,25 +71,49 @@ pub fn analytic_levels_per_pixel(
     q: &Array2<f64>,
     starlet: &Starlet,
 ) -> Result<Array4<f64>> {
+    let (_, ny, nx) = weights.dim();
+    let (n_s, _, _) = starlet.coeff_shape();
+    // Band filters: the analysis of a Dirac at the origin.
+    let mut dirac = Array2::<f64>::zeros((ny, nx));
+    dirac[[0, 0]] = 1.0;
+    let psi = starlet.analysis(dirac.view())?;
+    let filters: Vec<Array2<f64>> = (0..n_s - 1)
+        .map(|j| psi.index_axis(Axis(0), j).to_owned())
+        .collect();
+    let mut out = weighted_filter_energy(weights, q, &filters)?;
+    for mut pl in out.outer_iter_mut() {
+        for mut band in pl.outer_iter_mut() {
+            band.mapv_inplace(|v| v.max(0.0).sqrt());
+            let max = band.iter().cloned().fold(0.0, f64::max);
+            band.mapv_inplace(|t| t.max(0.1 * max));
+        }
+    }
+    Ok(out)
+}
+
+/// E_{f,ℓ}(θ) = Σ_i Q_iℓ² Σ_θ' |C_f(θ − θ')|² W_i(θ'), C_f = F⁻¹(f̂ D*), for each real
+/// filter f (`[y][x]`, centred at pixel (0, 0), periodic) and plane ℓ: the weighted energy of
+/// the filter seen through the KS kernel, at every centre θ. For a starlet band filter it is
+/// the variance of that band's coefficient of R†Wn (see [`analytic_levels_per_pixel`]); for a
+/// synthesis atom φ (even, so C_f(−u) = C_f(u)) it is the Fisher information
+/// H_pp = ⟨φ_p, R†WR φ_p⟩ of the atom's amplitude. No floor. `[plane][filter][y][x]`.
+pub fn weighted_filter_energy(
+    weights: &Array3<f64>,
+    q: &Array2<f64>,
+    filters: &[Array2<f64>],
+) -> Result<Array4<f64>> {
     let (n_bins, ny, nx) = weights.dim();
     let n_planes = q.ncols();
-    let (n_s, _, _) = starlet.coeff_shape();
-    let n_bands = n_s - 1;
     let npix = ny * nx;
     let fft = Fft2::new(ny, nx)?;
     let mut fws = fft.workspace();
     let ks = KaiserSquires::new(ny, nx, NyquistPolicy::Complex)?;
     let d = ks.kernel();
     let d = d.as_slice().expect("standard layout");
-    // Band filters: the analysis of a Dirac at the origin.
-    let mut dirac = Array2::<f64>::zeros((ny, nx));
-    dirac[[0, 0]] = 1.0;
-    let psi = starlet.analysis(dirac.view())?;
-    let mut g_hat: Vec<Vec<Complex64>> = Vec::with_capacity(n_bands);
+    let mut g_hat: Vec<Vec<Complex64>> = Vec::with_capacity(filters.len());
     let mut buf = vec![Complex64::new(0.0, 0.0); npix];
-    for j in 0..n_bands {
-        let band = psi.index_axis(Axis(0), j);
-        for (b, &v) in buf.iter_mut().zip(band.iter()) {
+    for f in filters {
+        for (b, &v) in buf.iter_mut().zip(f.iter()) {
             *b = Complex64::new(v, 0.0);
         }
         fft.forward_slice(&mut buf, &mut fws)?;
@@ -103,7 +127,7 @@ pub fn analytic_levels_per_pixel(
         fft.forward_slice(&mut buf, &mut fws)?;
         g_hat.push(buf.clone());
     }
-    let mut out = Array4::<f64>::zeros((n_planes, n_bands, ny, nx));
+    let mut out = Array4::<f64>::zeros((n_planes, filters.len(), ny, nx));
     let mut v_hat = vec![Complex64::new(0.0, 0.0); npix];
     for l in 0..n_planes {
         v_hat.fill(Complex64::new(0.0, 0.0));
@@ -127,10 +151,8 @@ pub fn analytic_levels_per_pixel(
             let mut o = o.index_axis_mut(Axis(0), j);
             let o = o.as_slice_mut().expect("standard layout");
             for (t, b) in o.iter_mut().zip(&buf) {
-                *t = b.re.max(0.0).sqrt();
+                *t = b.re.max(0.0);
             }
-            let max = o.iter().cloned().fold(0.0, f64::max);
-            o.iter_mut().for_each(|t| *t = t.max(0.1 * max));
         }
     }
     Ok(out)

@@ -75,6 +75,30 @@ pub enum Preconditioner {
     None,
 }
 
+/// The significance test next to masked pixels (W_i = 0 in a bin that has data elsewhere).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MaskThresholds {
+    /// k where the data are complete, raised to k' ≥ k where a coefficient's atom has lost
+    /// Fisher information to the mask, so that a noise atom's expected squared error equals
+    /// the unmasked one (h(k') = r h(k), see [`crate::equal_risk_factors`]). Exactly the plain
+    /// test when nothing is masked. `"equal_risk"`.
+    #[default]
+    EqualRisk,
+    /// The same k everywhere (equal false-alarm probability per coefficient; the map is
+    /// noisier next to masks). `"significance"`.
+    Significance,
+}
+
+impl MaskThresholds {
+    fn as_str(self) -> &'static str {
+        match self {
+            MaskThresholds::EqualRisk => "equal_risk",
+            MaskThresholds::Significance => "significance",
+        }
+    }
+}
+
 impl Thresholds {
     fn as_str(self) -> &'static str {
         match self {
@@ -140,6 +164,8 @@ pub struct GlimpseParams {
     pub positivity: bool,
     /// Noise levels of the significance test.
     pub thresholds: Thresholds,
+    /// The test next to masked pixels.
+    pub mask_thresholds: MaskThresholds,
     /// Monte-Carlo noise realisations (≥ 2).
     pub n_mc: usize,
     /// Master seed of the plan's random draws (Monte-Carlo noise, power-iteration start).
@@ -174,6 +200,7 @@ impl Default for GlimpseParams {
             z_max: 2.0,
             positivity: true,
             thresholds: Thresholds::Auto,
+            mask_thresholds: MaskThresholds::EqualRisk,
             n_mc: 100,
             seed: 0,
             operator: Operator::Auto,
@@ -257,6 +284,7 @@ impl GlimpseParams {
             kv("z_max", self.z_max.to_string()),
             kv("positivity", self.positivity.to_string()),
             kv("thresholds", self.thresholds.as_str().to_string()),
+            kv("mask_thresholds", self.mask_thresholds.as_str().to_string()),
             kv("n_mc", self.n_mc.to_string()),
             kv("seed", self.seed.to_string()),
             kv("operator", self.operator.as_str().to_string()),
@@ -294,6 +322,8 @@ impl GlimpseParams {
                 "non-negative atom amplitudes, so δ ≥ 0 exactly (true|false)"),
             doc("thresholds", "auto".into(), "",
                 "noise levels of the test: auto|analytic (exact, uniform or per pixel) | monte_carlo (n_mc draws)"),
+            doc("mask_thresholds", "equal_risk".into(), "",
+                "test next to masked pixels: equal_risk (k raised where the mask removes information, so the map is not worse there) | significance (same k everywhere)"),
             doc("n_mc", d.n_mc.to_string(), "", "Monte-Carlo noise realisations for the thresholds (≥ 2)"),
             doc("seed", d.seed.to_string(), "",
                 "master seed of the plan's draws (Monte-Carlo noise, power-iteration start)"),

@@ -8,8 +8,12 @@ use crate::noise_levels::{
 };
 use crate::power_iteration::{power_iteration, PowerIteration};
 use crate::support_fit::{DataTerm, SupportFit};
-use crate::{AtomDictionary, GlimpseParams, LineOfSight, Operator, Thresholds};
+use crate::{
+    equal_risk_factors, AtomDictionary, GlimpseParams, LineOfSight, MaskThresholds, Operator,
+    Thresholds,
+};
 use ndarray::{Array2, Array3, Axis};
+use std::sync::{Arc, Mutex};
 use wlmap_core::{
     Error, Grid, NoiseSigma, Plan, Plane, Quantity, Reconstruction, Result, ShearMaps, Survey,
 };
@@ -42,7 +46,14 @@ pub struct GlimpsePlan {
     analytic: Array2<f64>,
     levels: NoiseLevels,
     mc_standard_error: Option<Array2<f64>>,
+    /// The per-pixel test levels (with the equal-risk factors) and the largest k' of the last
+    /// per-pixel noise seen, keyed by its weights: a campaign reconstructs many realisations
+    /// with the same mask, and the levels depend on the weights alone (deterministically, so
+    /// a hit returns exactly what a recomputation would).
+    masked_levels: MaskedLevelsCache,
 }
+
+type MaskedLevelsCache = Arc<Mutex<Option<(Array3<f64>, Arc<(NoiseLevels, f64)>)>>>;
 
 /// The noise model of one call: the plan's own, or one rebuilt for the data's noise.
 struct NoiseModel<'a> {
@@ -52,6 +63,8 @@ struct NoiseModel<'a> {
     fast: bool,
     monte_carlo: bool,
     approximate_sigma: bool,
+    /// Largest k' of the equal-risk test next to masks (k when nothing is raised).
+    k_max: f64,
 }
 
 impl GlimpsePlan {
@@ -195,6 +208,7 @@ impl GlimpsePlan {
             analytic,
             levels,
             mc_standard_error,
+            masked_levels: Arc::default(),
         })
     }
 
@@ -298,6 +312,7 @@ impl GlimpsePlan {
                     fast: fast_allowed,
                     monte_carlo: self.params.thresholds == Thresholds::MonteCarlo,
                     approximate_sigma: false,
+                    k_max: self.params.k_sigma,
                 });
             }
             let los = LineOfSight::new(self.los.efficiency().clone(), &s);
@@ -330,6 +345,7 @@ impl GlimpsePlan {
                 fast: fast_allowed,
                 monte_carlo: mc,
                 approximate_sigma: false,
+                k_max: self.params.k_sigma,
             });
         }
         // Per-pixel noise (masks, variable counts): FFT operator with the data's weights and
@@ -359,13 +375,54 @@ impl GlimpsePlan {
             .collect::<Vec<_>>();
         let los = LineOfSight::new(self.los.efficiency().clone(), &finite);
         let op = self.op.with_weights(weights.clone())?;
-        let (levels, monte_carlo) = if self.params.thresholds == Thresholds::MonteCarlo {
+        let monte_carlo = self.params.thresholds == Thresholds::MonteCarlo;
+        let cached = {
+            let guard = self.masked_levels.lock().unwrap_or_else(|e| e.into_inner());
+            guard
+                .as_ref()
+                .filter(|(key, _)| key == w)
+                .map(|(_, v)| Arc::clone(v))
+        };
+        let computed = match cached {
+            Some(v) => v,
+            None => {
+                let v =
+                    Arc::new(self.per_pixel_levels(w, sig, &op, los.n_planes(), los.n_bins())?);
+                *self.masked_levels.lock().unwrap_or_else(|e| e.into_inner()) =
+                    Some((w.clone(), Arc::clone(&v)));
+                v
+            }
+        };
+        let (levels, k_max) = (computed.0.clone(), computed.1);
+        Ok(NoiseModel {
+            los: Cow::Owned(los),
+            op: Cow::Owned(op),
+            levels: Cow::Owned(levels),
+            fast: false,
+            monte_carlo,
+            approximate_sigma: true,
+            k_max,
+        })
+    }
+
+    /// Per-pixel levels of the test for weights `w` (σ `sig`, operator `op` with those
+    /// weights): exact or Monte-Carlo, then raised to equal risk next to masked pixels; with
+    /// the largest k' used.
+    fn per_pixel_levels(
+        &self,
+        w: &Array3<f64>,
+        sig: &Array3<f64>,
+        op: &FftOperator,
+        n_planes: usize,
+        n_bins: usize,
+    ) -> Result<(NoiseLevels, f64)> {
+        let mut levels = if self.params.thresholds == Thresholds::MonteCarlo {
             let nx = self.grid.nx;
             let sig = sig.clone();
-            let m = monte_carlo_levels(
-                &op,
+            monte_carlo_levels(
+                op,
                 &self.starlet,
-                los.n_planes(),
+                n_planes,
                 &move |b, p| {
                     let v = sig[[b, p / nx, p % nx]];
                     if v.is_finite() {
@@ -374,24 +431,28 @@ impl GlimpsePlan {
                         0.0
                     }
                 },
-                los.n_bins(),
+                n_bins,
                 self.params.n_mc,
                 self.params.seed,
                 false,
-            )?;
-            (m.levels, true)
+            )?
+            .levels
         } else {
             let a = analytic_levels_per_pixel(w, self.los.efficiency(), &self.starlet)?;
-            (NoiseLevels::PerPixel(a), false)
+            NoiseLevels::PerPixel(a)
         };
-        Ok(NoiseModel {
-            los: Cow::Owned(los),
-            op: Cow::Owned(op),
-            levels: Cow::Owned(levels),
-            fast: false,
-            monte_carlo,
-            approximate_sigma: true,
-        })
+        // Equal risk next to masks: the test k σ becomes k' σ = k (f σ), f = k'/k ≥ 1.
+        let mut k_max = self.params.k_sigma;
+        if self.params.mask_thresholds == MaskThresholds::EqualRisk {
+            if let (Some(f), NoiseLevels::PerPixel(a)) = (
+                equal_risk_factors(w, self.los.efficiency(), &self.dict, self.params.k_sigma)?,
+                &mut levels,
+            ) {
+                *a *= &f;
+                k_max *= f.iter().cloned().fold(1.0, f64::max);
+            }
+        }
+        Ok((levels, k_max))
     }
 
     fn check_data(&self, data: &ShearMaps) -> Result<()> {
@@ -493,6 +554,7 @@ impl Plan for GlimpsePlan {
             ("noise_sigma_is_gradient_step_noise", 1.0),
             ("noise_sigma_approximate", bool_f(model.approximate_sigma)),
             ("k_sigma", self.params.k_sigma),
+            ("k_sigma_max_equal_risk", model.k_max),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))

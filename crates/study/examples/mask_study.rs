@@ -8,40 +8,56 @@
 //! "not worse than unmasked" (R ≤ 1 + 3 SE) and "better than losing the same information evenly"
 //! ((E_masked − E_uniform)/E_full + 3 SE < 0). Exits with status 1 if any verdict fails.
 //!
+//! GLIMPSE runs twice: with its default equal-risk test next to the mask (judged) and with the
+//! same k everywhere (`mask_thresholds = "significance"`, shown for reference).
+//!
 //! Usage: `cargo run --release -p wlmap-study --example mask_study -- [--realisations N]
-//! [--out FILE]` (defaults 256 and `results/masks/masks.md`).
+//! [--out FILE] [--only TEXT]` (defaults 256, `results/masks/masks.md`, every method; `--only`
+//! keeps the methods whose label contains TEXT).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use wlmap_study::{mask_study, mask_study_table, write_atomic, MaskStudyConfig};
 
-/// (label, reconstructor, detector): the methods and detectors of the `quick` preset ("": no
-/// detection).
-const METHODS: [(&str, &str, &str); 5] = [
+/// (label, reconstructor, detector, judged): the methods and detectors of the `quick` preset
+/// ("": no detection); rows with `judged = false` are shown for reference and do not set the
+/// exit status.
+const METHODS: [(&str, &str, &str, bool); 6] = [
     (
         "KS + Gaussian (zero-filled)",
         "name = \"ks\"\nsmoothing_arcmin = 2.0",
         "kind = \"snr-clumps\"\nk = 3.0\nmin_pix = 1",
+        true,
     ),
     (
         "Wiener (iterative, theory spectrum)",
         "name = \"wiener\"\nspectrum = \"theory\"",
         "kind = \"snr-clumps\"\nk = 3.0\nmin_pix = 1",
+        true,
     ),
     (
         "MRLens 3σ (clean preset)",
         "name = \"mrlens\"\npreset = \"clean\"",
         "kind = \"support-clumps\"\nmin_pix = 2",
+        true,
     ),
     (
         "MRLens 3σ (cont border, Monte-Carlo band noise)",
         "name = \"mrlens\"\npreset = \"clean\"\nborder = \"cont\"",
         "kind = \"support-clumps\"\nmin_pix = 2",
+        true,
     ),
     (
         "GLIMPSE 4σ (κ per source bin)",
         "name = \"glimpse\"",
         "kind = \"clumps\"\nmin_level = 1.0",
+        true,
+    ),
+    (
+        "GLIMPSE 4σ, same k next to the mask (reference)",
+        "name = \"glimpse\"\nmask_thresholds = \"significance\"",
+        "kind = \"clumps\"\nmin_level = 1.0",
+        false,
     ),
 ];
 
@@ -58,6 +74,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         ..Default::default()
     };
     let mut out = PathBuf::from("results/masks/masks.md");
+    let mut only = String::new();
     let mut it = std::env::args().skip(1);
     while let Some(k) = it.next() {
         let v = it.next().ok_or(format!("{k} needs a value"))?;
@@ -66,7 +83,13 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                 cfg.realisations = v.parse().map_err(|e| format!("--realisations {v}: {e}"))?
             }
             "--out" => out = v.into(),
-            _ => return Err(format!("unknown option {k} (--realisations N, --out FILE)").into()),
+            "--only" => only = v,
+            _ => {
+                return Err(format!(
+                    "unknown option {k} (--realisations N, --out FILE, --only TEXT)"
+                )
+                .into())
+            }
         }
     }
     let mut md = String::new();
@@ -98,7 +121,11 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut verdicts = String::new();
     let mut detections = String::new();
     let mut failed = false;
-    for (label, table, detector) in METHODS {
+    let methods: Vec<_> = METHODS.iter().filter(|m| m.0.contains(&only)).collect();
+    if methods.is_empty() {
+        return Err(format!("--only {only}: no method label contains it").into());
+    }
+    for &&(label, table, detector, judged) in &methods {
         let t0 = std::time::Instant::now();
         let t: toml::Table = toml::from_str(table)?;
         let cfg = MaskStudyConfig {
@@ -117,8 +144,12 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             let (d, se_d) = all.masked_minus_uniform;
             let not_worse = r <= 1.0 + 3.0 * se;
             let local = d + 3.0 * se_d < 0.0;
-            failed |= !(not_worse && local);
-            let word = |ok: bool| if ok { "pass" } else { "FAIL" };
+            failed |= judged && !(not_worse && local);
+            let word = |ok: bool| match (ok, judged) {
+                (true, _) => "pass",
+                (false, true) => "FAIL",
+                (false, false) => "fails (not judged)",
+            };
             writeln!(
                 verdicts,
                 "| {label} | {r:.4} ± {se:.4} | {} | {d:+.4} ± {se_d:.4} | {} |",
@@ -131,8 +162,12 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             let (dc, se_c) = d.cluster_masked_minus_full;
             let no_more_false = df <= 3.0 * se_f;
             let cluster_kept = dc >= -3.0 * se_c;
-            failed |= !(no_more_false && cluster_kept);
-            let word = |ok: bool| if ok { "pass" } else { "FAIL" };
+            failed |= judged && !(no_more_false && cluster_kept);
+            let word = |ok: bool| match (ok, judged) {
+                (true, _) => "pass",
+                (false, true) => "FAIL",
+                (false, false) => "fails (not judged)",
+            };
             writeln!(
                 detections,
                 "| {label} | {:.3} / {:.3} / {:.3} | {:.3} / {:.3} / {:.3} | {df:+.3} ± {se_f:.3} | {} | {} |",
