@@ -493,4 +493,32 @@ mod tests {
             .to_string();
         assert!(e.contains("x=3, y=7") && e.contains("known"), "{e}");
     }
+
+    #[test]
+    fn the_per_mask_band_sigma_cache_returns_what_a_recomputation_gives() {
+        // Same masked data twice (hit), another mask (miss), the first again: each equal to a
+        // fresh plan's reconstruction, for the exact (periodic) and Monte-Carlo (cont) borders.
+        use wlmap_core::{NoiseSigma, Plan, ShearMaps};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        let g = |rng: &mut rand_pcg::Pcg64| {
+            ndarray::Array3::from_shape_fn((1, 32, 32), |_| rng.random_range(-0.1..0.1))
+        };
+        let (g1, g2) = (g(&mut rng), g(&mut rng));
+        let data = |cols: std::ops::Range<usize>| {
+            let mut sig = ndarray::Array3::from_elem((1, 32, 32), 0.05);
+            sig.slice_mut(ndarray::s![.., .., cols]).fill(f64::INFINITY);
+            ShearMaps::new(g1.clone(), g2.clone(), NoiseSigma::PerPixel(sig)).unwrap()
+        };
+        let (a, b) = (data(4..9), data(20..22));
+        for border in [None, Some(wlmap_starlet::Border::Cont)] {
+            let p = plan_with_border(32, 4, border);
+            let first = p.reconstruct(&a).unwrap().map;
+            assert_eq!(p.reconstruct(&a).unwrap().map, first);
+            let other = p.reconstruct(&b).unwrap().map;
+            assert_ne!(other, first);
+            let fresh = plan_with_border(32, 4, border);
+            assert_eq!(fresh.reconstruct(&b).unwrap().map, other);
+            assert_eq!(p.reconstruct(&a).unwrap().map, first);
+        }
+    }
 }

@@ -8,6 +8,7 @@ use crate::masked_noise::NoiseKernels;
 use crate::params::{MrLensParams, NoiseLevel, Switches};
 use crate::support::{fdr_band_support, ksigma_band_support, Detection};
 use ndarray::{s, Array2, Array3, Array4, ArrayView2, Axis};
+use std::sync::{Arc, Mutex};
 use wlmap_core::{
     Error, Grid, NoiseSigma, Plan, Plane, Quantity, Reconstruction, Result, ShearMaps,
 };
@@ -34,7 +35,14 @@ pub struct MrLensPlan {
     /// Ĥ_b of the exact per-pixel noise propagation with the periodic starlet (exact for the
     /// periodic border, the control variate of the others; see [`crate::masked_noise`]).
     pub(crate) noise_kernels: NoiseKernels,
+    /// The per-pixel band σ of the last per-pixel noise map seen, keyed by that map (σ, 0 where
+    /// masked): a campaign filters many realisations with the same mask, and the band σ depend
+    /// on the noise map alone (deterministically, also the seeded Monte Carlo of non-periodic
+    /// borders), so a hit returns exactly what a recomputation would.
+    pub(crate) band_sigma_cache: BandSigmaCache,
 }
+
+pub(crate) type BandSigmaCache = Arc<Mutex<Option<(Vec<f64>, Arc<Vec<f64>>)>>>;
 
 /// Everything MRLens computes for one map (spec §5.7).
 #[derive(Debug, Clone, PartialEq)]
@@ -123,6 +131,7 @@ impl MrLensPlan {
             starlet,
             norms,
             noise_kernels,
+            band_sigma_cache: Arc::default(),
         };
 
         Ok(plan)
@@ -420,18 +429,7 @@ impl MrLensPlan {
                     .iter()
                     .map(|&s| if s.is_finite() { s } else { 0.0 })
                     .collect();
-                let kernels = &self.noise_kernels;
-                band_sigma = Some(if self.switches.border == Border::Periodic {
-                    let var: Vec<f64> = sigma.iter().map(|s| s * s).collect();
-                    kernels.band_sigma(self, &var)?
-                } else {
-                    kernels.control_variate_band_sigma(
-                        self,
-                        &sigma,
-                        self.params.noise_mc,
-                        self.params.noise_seed,
-                    )?
-                });
+                band_sigma = Some(self.per_pixel_band_sigma(sigma)?);
                 sc.valid = Some(a.iter().map(|s| s.is_finite()).collect());
                 let zero = |g: &Array3<f64>| {
                     let mut g = g.index_axis(Axis(0), 0).to_owned();
@@ -458,6 +456,39 @@ impl MrLensPlan {
         self.ks
             .shear_to_kappa_into(g1, g2, kappa_e.view_mut(), sc.image.view_mut(), &mut ks_ws)?;
         self.run(kappa_e.view(), Some(known), band_sigma, &mut sc)
+    }
+}
+
+impl MrLensPlan {
+    /// Band σ for the per-pixel noise `sigma` (`[npix]`, 0 where masked): exact for the
+    /// periodic border, control-variate Monte Carlo otherwise; cached per noise map.
+    fn per_pixel_band_sigma(&self, sigma: Vec<f64>) -> Result<Vec<f64>> {
+        let lock = || {
+            self.band_sigma_cache
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+        };
+        let hit = lock()
+            .as_ref()
+            .filter(|(key, _)| *key == sigma)
+            .map(|(_, v)| Arc::clone(v));
+        if let Some(v) = hit {
+            return Ok(v.as_ref().clone());
+        }
+        let kernels = &self.noise_kernels;
+        let v = if self.switches.border == Border::Periodic {
+            let var: Vec<f64> = sigma.iter().map(|s| s * s).collect();
+            kernels.band_sigma(self, &var)?
+        } else {
+            kernels.control_variate_band_sigma(
+                self,
+                &sigma,
+                self.params.noise_mc,
+                self.params.noise_seed,
+            )?
+        };
+        *lock() = Some((sigma, Arc::new(v.clone())));
+        Ok(v)
     }
 }
 
