@@ -16,6 +16,7 @@
 
 use crate::{Result, SurveyError};
 use ndarray::{Array2, Axis};
+use rayon::prelude::*;
 use wlmap_core::{Plan, Purpose, Reconstruction};
 use wlmap_io::BinnedCatalog;
 
@@ -81,17 +82,33 @@ pub fn significance_maps(
         .kappa_b
         .as_ref()
         .map(|b| b.index_axis(Axis(0), 0).to_owned());
+    // Noise realisations in parallel, summed in realisation order (bit-identical to a serial
+    // loop, for any thread count); chunks bound the memory of the squared maps held at once.
     let mut sum_e2 = Array2::<f64>::zeros(e.dim());
     let mut sum_b2 = Array2::<f64>::zeros(e.dim());
-    for r in 0..realisations {
+    let one = |r: u64| -> Result<(Array2<f64>, Option<Array2<f64>>)> {
         let noise = binned.rotated_noise(noise_seed(master_seed, r));
         let nr = plan.reconstruct(&noise).map_err(SurveyError::core(format!(
             "{label}: reconstructing noise realisation {r}"
         )))?;
-        let ne = nr.map.index_axis(Axis(0), 0);
-        sum_e2.zip_mut_with(&ne, |a, v| *a += v * v);
-        if let Some(nb) = &nr.kappa_b {
-            sum_b2.zip_mut_with(&nb.index_axis(Axis(0), 0), |a, v| *a += v * v);
+        let sq = |m: ndarray::ArrayView2<f64>| m.mapv(|v| v * v);
+        Ok((
+            sq(nr.map.index_axis(Axis(0), 0)),
+            nr.kappa_b.as_ref().map(|b| sq(b.index_axis(Axis(0), 0))),
+        ))
+    };
+    const CHUNK: u64 = 64;
+    for start in (0..realisations).step_by(CHUNK as usize) {
+        let end = (start + CHUNK).min(realisations);
+        let maps: Vec<_> = (start..end)
+            .into_par_iter()
+            .map(one)
+            .collect::<Result<_>>()?;
+        for (e2, b2) in maps {
+            sum_e2 += &e2;
+            if let Some(b2) = b2 {
+                sum_b2 += &b2;
+            }
         }
     }
     let n = realisations as f64;
@@ -144,6 +161,27 @@ mod tests {
             ),
             "{e}"
         );
+    }
+
+    #[test]
+    fn snr_maps_do_not_depend_on_the_thread_count() {
+        // The noise realisations run in parallel and are summed in realisation order: the S/N
+        // is bit-identical with 1 and 3 threads (70 realisations: more than one chunk of 64).
+        let dir = tempfile::tempdir().unwrap();
+        let f = SyntheticField::small(dir.path());
+        let b = bin_synthetic(&f, 1, 1);
+        let p = ks_plan(&b, 1.0);
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| significance_maps("ks", p.as_ref(), &b, 70, 9).unwrap())
+        };
+        let (a, c) = (run(1), run(3));
+        assert_eq!(a.snr_e.mapv(f64::to_bits), c.snr_e.mapv(f64::to_bits));
+        let (ab, cb) = (a.snr_b.unwrap(), c.snr_b.unwrap());
+        assert_eq!(ab.mapv(f64::to_bits), cb.mapv(f64::to_bits));
     }
 
     #[test]
