@@ -20,6 +20,7 @@
 mod cosmology;
 mod error;
 mod grid;
+mod last_cache;
 mod params;
 mod reconstruction;
 mod reconstructor;
@@ -31,6 +32,7 @@ mod survey;
 pub use cosmology::Cosmology;
 pub use error::{Error, Result};
 pub use grid::Grid;
+pub use last_cache::LastCache;
 pub use params::ParamDoc;
 pub use reconstruction::{Plane, Quantity, Reconstruction};
 pub use reconstructor::{Dimensionality, Documented, Plan, Reconstructor};

@@ -13,9 +13,9 @@ use crate::{
     Thresholds,
 };
 use ndarray::{Array2, Array3, Axis};
-use std::sync::{Arc, Mutex};
 use wlmap_core::{
-    Error, Grid, NoiseSigma, Plan, Plane, Quantity, Reconstruction, Result, ShearMaps, Survey,
+    Error, Grid, LastCache, NoiseSigma, Plan, Plane, Quantity, Reconstruction, Result, ShearMaps,
+    Survey,
 };
 use wlmap_cosmo::{efficiency_matrix, pdf_integral, Distances, LensPlanes};
 use wlmap_starlet::{coarse_norm_mean_removed, Border, Generation, Starlet};
@@ -50,10 +50,8 @@ pub struct GlimpsePlan {
     /// per-pixel noise seen, keyed by its weights: a campaign reconstructs many realisations
     /// with the same mask, and the levels depend on the weights alone (deterministically, so
     /// a hit returns exactly what a recomputation would).
-    masked_levels: MaskedLevelsCache,
+    masked_levels: LastCache<Array3<f64>, (NoiseLevels, f64)>,
 }
-
-type MaskedLevelsCache = Arc<Mutex<Option<(Array3<f64>, Arc<(NoiseLevels, f64)>)>>>;
 
 /// The noise model of one call: the plan's own, or one rebuilt for the data's noise.
 struct NoiseModel<'a> {
@@ -208,7 +206,7 @@ impl GlimpsePlan {
             analytic,
             levels,
             mc_standard_error,
-            masked_levels: Arc::default(),
+            masked_levels: LastCache::default(),
         })
     }
 
@@ -376,23 +374,9 @@ impl GlimpsePlan {
         let los = LineOfSight::new(self.los.efficiency().clone(), &finite);
         let op = self.op.with_weights(weights.clone())?;
         let monte_carlo = self.params.thresholds == Thresholds::MonteCarlo;
-        let cached = {
-            let guard = self.masked_levels.lock().unwrap_or_else(|e| e.into_inner());
-            guard
-                .as_ref()
-                .filter(|(key, _)| key == w)
-                .map(|(_, v)| Arc::clone(v))
-        };
-        let computed = match cached {
-            Some(v) => v,
-            None => {
-                let v =
-                    Arc::new(self.per_pixel_levels(w, sig, &op, los.n_planes(), los.n_bins())?);
-                *self.masked_levels.lock().unwrap_or_else(|e| e.into_inner()) =
-                    Some((w.clone(), Arc::clone(&v)));
-                v
-            }
-        };
+        let computed = self.masked_levels.get_or_try_compute(w, || {
+            self.per_pixel_levels(w, sig, &op, los.n_planes(), los.n_bins())
+        })?;
         let (levels, k_max) = (computed.0.clone(), computed.1);
         Ok(NoiseModel {
             los: Cow::Owned(los),

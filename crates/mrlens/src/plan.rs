@@ -8,9 +8,8 @@ use crate::masked_noise::NoiseKernels;
 use crate::params::{MrLensParams, NoiseLevel, Switches};
 use crate::support::{fdr_band_support, ksigma_band_support, Detection};
 use ndarray::{s, Array2, Array3, Array4, ArrayView2, Axis};
-use std::sync::{Arc, Mutex};
 use wlmap_core::{
-    Error, Grid, NoiseSigma, Plan, Plane, Quantity, Reconstruction, Result, ShearMaps,
+    Error, Grid, LastCache, NoiseSigma, Plan, Plane, Quantity, Reconstruction, Result, ShearMaps,
 };
 use wlmap_fourier::{KaiserSquires, KsWorkspace};
 use wlmap_starlet::{
@@ -39,10 +38,8 @@ pub struct MrLensPlan {
     /// masked): a campaign filters many realisations with the same mask, and the band σ depend
     /// on the noise map alone (deterministically, also the seeded Monte Carlo of non-periodic
     /// borders), so a hit returns exactly what a recomputation would.
-    pub(crate) band_sigma_cache: BandSigmaCache,
+    pub(crate) band_sigma_cache: LastCache<Vec<f64>, Vec<f64>>,
 }
-
-pub(crate) type BandSigmaCache = Arc<Mutex<Option<(Vec<f64>, Arc<Vec<f64>>)>>>;
 
 /// Everything MRLens computes for one map (spec §5.7).
 #[derive(Debug, Clone, PartialEq)]
@@ -131,7 +128,7 @@ impl MrLensPlan {
             starlet,
             norms,
             noise_kernels,
-            band_sigma_cache: Arc::default(),
+            band_sigma_cache: LastCache::default(),
         };
 
         Ok(plan)
@@ -463,32 +460,21 @@ impl MrLensPlan {
     /// Band σ for the per-pixel noise `sigma` (`[npix]`, 0 where masked): exact for the
     /// periodic border, control-variate Monte Carlo otherwise; cached per noise map.
     fn per_pixel_band_sigma(&self, sigma: Vec<f64>) -> Result<Vec<f64>> {
-        let lock = || {
-            self.band_sigma_cache
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-        };
-        let hit = lock()
-            .as_ref()
-            .filter(|(key, _)| *key == sigma)
-            .map(|(_, v)| Arc::clone(v));
-        if let Some(v) = hit {
-            return Ok(v.as_ref().clone());
-        }
-        let kernels = &self.noise_kernels;
-        let v = if self.switches.border == Border::Periodic {
-            let var: Vec<f64> = sigma.iter().map(|s| s * s).collect();
-            kernels.band_sigma(self, &var)?
-        } else {
-            kernels.control_variate_band_sigma(
-                self,
-                &sigma,
-                self.params.noise_mc,
-                self.params.noise_seed,
-            )?
-        };
-        *lock() = Some((sigma, Arc::new(v.clone())));
-        Ok(v)
+        let v = self.band_sigma_cache.get_or_try_compute(&sigma, || {
+            let kernels = &self.noise_kernels;
+            if self.switches.border == Border::Periodic {
+                let var: Vec<f64> = sigma.iter().map(|s| s * s).collect();
+                kernels.band_sigma(self, &var)
+            } else {
+                kernels.control_variate_band_sigma(
+                    self,
+                    &sigma,
+                    self.params.noise_mc,
+                    self.params.noise_seed,
+                )
+            }
+        })?;
+        Ok(v.as_ref().clone())
     }
 }
 
