@@ -65,7 +65,9 @@ pub use fast_gradient::{data_term_fast, gradient_fast, normal_apply_fast};
 pub use fft_operator::{complex_shear, FftOperator, OperatorWorkspace, Weights};
 pub use gram::{FastGram, FftGram, GramColumns};
 pub use line_of_sight::LineOfSight;
-pub use mask_risk::{equal_risk_factors, equal_risk_k, filled_weights, tail_risk, K_MAX};
+pub use mask_risk::{
+    equal_risk_factors, equal_risk_k, filled_weights, tail_risk, EqualRisk, K_MAX,
+};
 pub use method::Glimpse;
 pub use noise_levels::{
     analytic_levels, analytic_levels_per_pixel, draw_noise, monte_carlo_levels,

@@ -42,37 +42,73 @@ pub fn tail_risk(t: f64) -> f64 {
 }
 
 /// k' ≥ k with h(k') = r h(k) (`r` clamped to [0, 1]), capped at [`K_MAX`]; k' = k for r = 1.
-/// Safeguarded Newton on ln h (h' = −t² φ), to 1e-13 in t.
+/// Safeguarded Newton on ln h (h' = −t² φ), to 1e-13 in t. For many r at one k, use
+/// [`EqualRisk`] (the same numbers, with h(k) and h(K_MAX) computed once).
 pub fn equal_risk_k(k: f64, r: f64) -> f64 {
-    if r >= 1.0 || k >= K_MAX {
-        return k;
-    }
-    let target = r.max(0.0) * tail_risk(k);
-    if target <= tail_risk(K_MAX) {
-        return K_MAX;
-    }
-    let ln_target = target.ln();
-    let (mut lo, mut hi) = (k, K_MAX);
-    let mut t = k;
-    for _ in 0..100 {
-        let h = tail_risk(t);
-        let g = h.ln() - ln_target;
-        if g > 0.0 {
-            lo = t;
-        } else {
-            hi = t;
+    EqualRisk::new(k).k_prime(r)
+}
+
+/// The solver of [`equal_risk_k`] for one k: h(k), its logarithm, the Newton slope at k and
+/// h(K_MAX), computed once.
+#[derive(Debug, Clone, Copy)]
+pub struct EqualRisk {
+    k: f64,
+    h_k: f64,
+    ln_h_k: f64,
+    slope_k: f64,
+    h_max: f64,
+}
+
+impl EqualRisk {
+    /// The solver for significance `k`.
+    pub fn new(k: f64) -> Self {
+        let h_k = tail_risk(k);
+        EqualRisk {
+            k,
+            h_k,
+            ln_h_k: h_k.ln(),
+            slope_k: -k * k * density(k) / h_k,
+            h_max: tail_risk(K_MAX),
         }
-        let dg = -t * t * density(t) / h;
-        let mut next = t - g / dg;
-        if !(next > lo && next < hi) {
-            next = 0.5 * (lo + hi);
-        }
-        if (next - t).abs() <= 1e-13 * t.max(1.0) || hi - lo <= 1e-13 * hi {
-            return next;
-        }
-        t = next;
     }
-    t
+
+    /// k' for the information ratio `r` (see [`equal_risk_k`]).
+    pub fn k_prime(&self, r: f64) -> f64 {
+        let k = self.k;
+        if r >= 1.0 || k >= K_MAX {
+            return k;
+        }
+        let target = r.max(0.0) * self.h_k;
+        if target <= self.h_max {
+            return K_MAX;
+        }
+        let ln_target = target.ln();
+        let (mut lo, mut hi) = (k, K_MAX);
+        let mut t = k;
+        for i in 0..100 {
+            let (ln_h, dg) = if i == 0 {
+                (self.ln_h_k, self.slope_k)
+            } else {
+                let h = tail_risk(t);
+                (h.ln(), -t * t * density(t) / h)
+            };
+            let g = ln_h - ln_target;
+            if g > 0.0 {
+                lo = t;
+            } else {
+                hi = t;
+            }
+            let mut next = t - g / dg;
+            if !(next > lo && next < hi) {
+                next = 0.5 * (lo + hi);
+            }
+            if (next - t).abs() <= 1e-13 * t.max(1.0) || hi - lo <= 1e-13 * hi {
+                return next;
+            }
+            t = next;
+        }
+        t
+    }
 }
 
 /// The reference weights of the equal-risk rule: `weights` with every zero weight of a bin
@@ -125,6 +161,7 @@ pub fn equal_risk_factors(
         .collect();
     let masked = weighted_filter_energy(weights, q, &filters)?;
     let full = weighted_filter_energy(&filled, q, &filters)?;
+    let solver = EqualRisk::new(k);
     let mut out = Array4::<f64>::ones(masked.raw_dim());
     let mut node = Array2::<f64>::zeros((ny, nx));
     for (l, mut plane) in out.outer_iter_mut().enumerate() {
@@ -139,7 +176,7 @@ pub fn equal_risk_factors(
                 for x in (0..nx).step_by(s) {
                     let (hm, hf) = (m[[y, x]], f[[y, x]]);
                     let r = if hf > 0.0 { hm / hf } else { 1.0 };
-                    node[[y, x]] = equal_risk_k(k, r) / k;
+                    node[[y, x]] = solver.k_prime(r) / k;
                 }
             }
             for ((y, x), v) in band.indexed_iter_mut() {
