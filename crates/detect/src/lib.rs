@@ -38,6 +38,7 @@ mod detector_spec;
 mod levels;
 mod neighbourhood;
 mod snr_clumps;
+mod structure_peaks;
 mod support_clumps;
 mod support_mask;
 
@@ -53,5 +54,6 @@ pub use detector::{plane_redshift, Detection, Detector};
 pub use detector_spec::DetectorSpec;
 pub use levels::{Levels, MAX_LEVELS};
 pub use snr_clumps::{SnrClumps, SnrClumpsParams};
-pub use support_clumps::{SupportClumps, SupportClumpsParams};
-pub use support_mask::{support_mask, SupportMask};
+pub use structure_peaks::structure_peaks;
+pub use support_clumps::{SubPeaks, SupportClumps, SupportClumpsParams};
+pub use support_mask::{support_mask, support_mask_with, KappaLim, SupportMask};

@@ -4,7 +4,12 @@ use crate::clumps_detector::check_common;
 use crate::detector::{
     check_planes, clumpfind_parameters, clumpfind_planes, default_min_pix, detections_from_clumps,
 };
-use crate::{support_mask, ClumpFindParams, Detection, Detector, Levels, Variant};
+use crate::structure_peaks::structure_peaks;
+use crate::{
+    support_mask_with, CentroidWeight, ClumpFindParams, Detection, Detector, KappaLim, Levels,
+    Variant,
+};
+use ndarray::Axis;
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Documented, Error, ParamDoc, Reconstruction, Result};
 
@@ -27,12 +32,36 @@ use wlmap_core::{Documented, Error, ParamDoc, Reconstruction, Result};
 /// this cluster-independent rate; detection rates were not used to choose it.
 pub(crate) const SUPPORT_CLUMPS_MIN_PIX_2D: usize = 2;
 
+/// What `support-clumps` does with the ClumpFind clumps that are not the brightest peak of
+/// any significant structure of the multiresolution support (a connected component of one
+/// band's support). Serialised as `"drop"` / `"keep"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SubPeaks {
+    /// Not detections: every detection is the peak of a significant structure
+    /// (`docs/results.md` §7). The structures are the connected components of each band's
+    /// support (`rec.support_per_scale`), or of the union support when that is all the
+    /// reconstruction carries.
+    #[default]
+    Drop,
+    /// Every clump is a detection (the behaviour before `docs/results.md` §7).
+    Keep,
+}
+
 /// Parameters of [`SupportClumps`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SupportClumpsParams {
-    /// κ_floor of κ_lim = min(κ_floor, κ_min/2); the paper's 3×10⁻³.
+    /// κ_floor of the κ_lim rule; the paper's 3×10⁻³.
     pub kappa_floor: f64,
+    /// κ_lim rule: `floor` (default; κ_lim = κ_floor, seeds = support pixels with κ ≥ κ_floor)
+    /// or `paper` (κ_lim = min(κ_floor, κ_min/2)).
+    pub kappa_lim: KappaLim,
+    /// Sub-peaks of a significant structure: `drop` (default) or `keep`.
+    pub sub_peaks: SubPeaks,
+    /// Centroid weights: `background_subtracted` (default; κ − the clump's smallest κ, CUPID's
+    /// centroid) or `raw` (κ, the paper's "convergence-weighted centroid").
+    pub centroid: CentroidWeight,
     /// Level spacing ΔT in κ; `None` (default) = (κ_max − κ_lim)/`n_levels`.
     pub delta: Option<f64>,
     /// Number of level intervals between κ_lim and the map maximum when `delta` is unset:
@@ -53,6 +82,9 @@ impl Default for SupportClumpsParams {
     fn default() -> Self {
         SupportClumpsParams {
             kappa_floor: 3e-3,
+            kappa_lim: KappaLim::Floor,
+            sub_peaks: SubPeaks::Drop,
+            centroid: CentroidWeight::BackgroundSubtracted,
             delta: None,
             n_levels: 30,
             min_pix: None,
@@ -97,8 +129,25 @@ impl Documented for SupportClumpsParams {
                 name: "kappa_floor",
                 default: d.kappa_floor.to_string(),
                 unit: "",
-                help:
-                    "κ_lim = min(kappa_floor, κ_min/2), κ_min over support pixels with κ > 0 (> 0)",
+                help: "κ floor of the mask (> 0): κ_lim = kappa_floor (kappa_lim = floor) or min(kappa_floor, κ_min/2) (paper)",
+            },
+            ParamDoc {
+                name: "kappa_lim",
+                default: "floor".into(),
+                unit: "",
+                help: "κ_lim rule: floor (seeds = support pixels with κ ≥ kappa_floor) or paper (κ_min over support pixels with κ > 0)",
+            },
+            ParamDoc {
+                name: "sub_peaks",
+                default: "drop".into(),
+                unit: "",
+                help: "clumps that are not the brightest peak of a connected support component of some band: drop or keep",
+            },
+            ParamDoc {
+                name: "centroid",
+                default: "background_subtracted".into(),
+                unit: "",
+                help: "centroid weights: background_subtracted (κ − clump minimum, CUPID) or raw (κ)",
             },
             ParamDoc {
                 name: "delta",
@@ -180,6 +229,9 @@ impl Detector for SupportClumps {
         let p = &self.params;
         [
             ("kappa_floor".into(), p.kappa_floor.to_string()),
+            ("kappa_lim".into(), kappa_lim_name(p.kappa_lim).into()),
+            ("sub_peaks".into(), sub_peaks_name(p.sub_peaks).into()),
+            ("centroid".into(), centroid_name(p.centroid).into()),
             (
                 "delta".into(),
                 p.delta.map_or("auto".into(), |d| d.to_string()),
@@ -201,10 +253,22 @@ impl Detector for SupportClumps {
             )
         })?;
         let p = &self.params;
-        let Some(mask) = support_mask(
+        // Structures of the sub-peak rule: the connected support components of each band, or
+        // of the union support when the reconstruction carries no per-band support.
+        let union_as_band;
+        let per_scale = match (p.sub_peaks, rec.support_per_scale.as_ref()) {
+            (SubPeaks::Keep, _) => None,
+            (SubPeaks::Drop, Some(s)) => Some(s.view()),
+            (SubPeaks::Drop, None) => {
+                union_as_band = support.clone().insert_axis(Axis(1));
+                Some(union_as_band.view())
+            }
+        };
+        let Some(mask) = support_mask_with(
             rec.map.view(),
             support.view(),
             p.kappa_floor,
+            p.kappa_lim,
             p.connectivity,
         )?
         else {
@@ -230,8 +294,35 @@ impl Detector for SupportClumps {
         let mut params = ClumpFindParams::new(levels, effective_min_pix(p.min_pix, rec.n_planes()));
         params.variant = p.variant;
         params.connectivity = p.connectivity;
-        let result = clumpfind_planes(&rec.map, Some(&mask.keep), &params)?;
+        params.centroid_weight = p.centroid;
+        let mut result = clumpfind_planes(&rec.map, Some(&mask.keep), &params)?;
+        if let Some(per_scale) = per_scale {
+            let owns = structure_peaks(&result, rec.map.view(), per_scale, p.connectivity)?;
+            let mut keep = owns.into_iter();
+            result.clumps.retain(|_| keep.next().unwrap_or(false));
+        }
         Ok(detections_from_clumps(&result, rec))
+    }
+}
+
+fn kappa_lim_name(v: KappaLim) -> &'static str {
+    match v {
+        KappaLim::Floor => "floor",
+        KappaLim::Paper => "paper",
+    }
+}
+
+fn sub_peaks_name(v: SubPeaks) -> &'static str {
+    match v {
+        SubPeaks::Drop => "drop",
+        SubPeaks::Keep => "keep",
+    }
+}
+
+fn centroid_name(v: CentroidWeight) -> &'static str {
+    match v {
+        CentroidWeight::Raw => "raw",
+        CentroidWeight::BackgroundSubtracted => "background_subtracted",
     }
 }
 
@@ -305,12 +396,17 @@ mod tests {
             kappa.insert_axis(ndarray::Axis(0)),
         );
         rec.support = Some(support.insert_axis(ndarray::Axis(0)));
-        let d = SupportClumps::new(SupportClumpsParams {
+        // The pipeline before docs/results.md §7: every clump, raw κ-weighted centroids, the
+        // paper's κ_lim (here κ_min = 6e-3, so both rules give 3e-3).
+        let old = SupportClumps::new(SupportClumpsParams {
             min_pix: Some(1),
+            kappa_lim: KappaLim::Paper,
+            sub_peaks: SubPeaks::Keep,
+            centroid: CentroidWeight::Raw,
             ..Default::default()
         })
         .unwrap();
-        let found = d.detect(&rec).unwrap();
+        let found = old.detect(&rec).unwrap();
         let want = [
             (0.010, 3, 52.0 / 21.0, 24.0 / 21.0),
             (0.007, 3, 75.5 / 16.5, 76.5 / 16.5),
@@ -321,6 +417,28 @@ mod tests {
             assert_eq!(f.peak, peak);
             assert_eq!(f.npix, npix);
             // Ratios of sums of a few κ values: rounding ≲ 1e-15 relative.
+            assert!((f.x - x).abs() < 1e-12 && (f.y - y).abs() < 1e-12, "{f:?}");
+        }
+        // The defaults: C (peak 5e-3 at (0, 3)) holds the brightest pixel of no support
+        // structure (the two structures are {(2, 1), (3, 1)}, brightest (3, 1) in A, and
+        // {(5, 4), (6, 4)}, brightest (5, 4) = 6e-3 in B), so it is a sub-peak and dropped.
+        // Centroids are background subtracted: A = {(3,1) 10, (2,1) 8, (2,2) 3} has minimum 3,
+        // weights 7, 5, 0 → (3·7 + 2·5)/12, (1·12)/12; B = {(4,5) 7, (5,4) 6, (5,5) 3.5},
+        // weights 3.5, 2.5, 0 → (4·3.5 + 5·2.5)/6, (5·3.5 + 4·2.5)/6.
+        let new = SupportClumps::new(SupportClumpsParams {
+            min_pix: Some(1),
+            ..Default::default()
+        })
+        .unwrap();
+        let found = new.detect(&rec).unwrap();
+        let want = [
+            (0.010, 3, 31.0 / 12.0, 1.0),
+            (0.007, 3, 26.5 / 6.0, 27.5 / 6.0),
+        ];
+        assert_eq!(found.len(), want.len());
+        for (f, &(peak, npix, x, y)) in found.iter().zip(&want) {
+            assert_eq!(f.peak, peak);
+            assert_eq!(f.npix, npix);
             assert!((f.x - x).abs() < 1e-12 && (f.y - y).abs() < 1e-12, "{f:?}");
         }
     }
@@ -428,6 +546,18 @@ mod tests {
         assert_eq!(p.min_pix, Some(8));
         assert_eq!(p.kappa_floor, 3e-3);
         assert!(serde_json::from_str::<SupportClumpsParams>(r#"{"kappa": 1}"#).is_err());
-        assert_eq!(SupportClumpsParams::parameter_docs().len(), 6);
+        assert_eq!(p.kappa_lim, KappaLim::Floor);
+        assert_eq!(p.sub_peaks, SubPeaks::Drop);
+        assert_eq!(p.centroid, CentroidWeight::BackgroundSubtracted);
+        let old: SupportClumpsParams = serde_json::from_str(
+            r#"{"kappa_lim": "paper", "sub_peaks": "keep", "centroid": "raw"}"#,
+        )
+        .unwrap();
+        assert_eq!(
+            (old.kappa_lim, old.sub_peaks, old.centroid),
+            (KappaLim::Paper, SubPeaks::Keep, CentroidWeight::Raw)
+        );
+        assert!(serde_json::from_str::<SupportClumpsParams>(r#"{"sub_peaks": "merge"}"#).is_err());
+        assert_eq!(SupportClumpsParams::parameter_docs().len(), 9);
     }
 }

@@ -4,8 +4,23 @@
 use crate::clumpfind_params::connectivity_axes;
 use crate::neighbourhood::Neighbourhood;
 use ndarray::{Array3, ArrayView3, Zip};
+use serde::{Deserialize, Serialize};
 use wlmap_core::{Error, Result};
 
+/// How the lowest κ of the mask, κ_lim, is set (`study.md` §1.1; `docs/results.md` §7).
+/// Serialised as `"floor"` / `"paper"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KappaLim {
+    /// κ_lim = κ_floor; the seeds are the support pixels with κ ≥ κ_floor. On noise-dominated
+    /// maps this is the paper's rule (there κ_min ≥ 2 κ_floor); on clusters whose coarse-band
+    /// support reaches outskirts with κ ≈ 0 it keeps the mask from percolating over the map.
+    #[default]
+    Floor,
+    /// The paper's literal rule: κ_lim = min(κ_floor, κ_min/2), κ_min the smallest κ over the
+    /// support pixels with κ > 0 (the seeds).
+    Paper,
+}
 /// The intermediate products of the support pipeline, for plots and reports.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SupportMask {
@@ -36,6 +51,20 @@ pub fn support_mask(
     kappa_floor: f64,
     connectivity: Option<u32>,
 ) -> Result<Option<SupportMask>> {
+    support_mask_with(map, support, kappa_floor, KappaLim::Paper, connectivity)
+}
+
+/// [`support_mask`] with the κ_lim rule `rule` ([`KappaLim`]). With [`KappaLim::Floor`] the
+/// seeds are the support pixels with κ ≥ κ_floor, κ_lim = κ_floor, and `kappa_min` still
+/// reports the smallest κ over the support pixels with κ > 0. Returns `Ok(None)` when there is
+/// no seed.
+pub fn support_mask_with(
+    map: ArrayView3<f64>,
+    support: ArrayView3<bool>,
+    kappa_floor: f64,
+    rule: KappaLim,
+    connectivity: Option<u32>,
+) -> Result<Option<SupportMask>> {
     if map.dim() != support.dim() {
         return Err(Error::Shape(format!(
             "the support is {:?} ([plane][y][x]) but the map is {:?}",
@@ -57,19 +86,27 @@ pub fn support_mask(
     let support = support.as_standard_layout();
     let k = map.as_slice().expect("standard layout is contiguous");
     let s = support.as_slice().expect("standard layout is contiguous");
-    let seeds = |i: usize| s[i] && k[i] > 0.0 && k[i].is_finite();
+    let positive = |i: usize| s[i] && k[i] > 0.0 && k[i].is_finite();
     let kappa_min = (0..k.len())
-        .filter(|&i| seeds(i))
+        .filter(|&i| positive(i))
         .map(|i| k[i])
         .fold(f64::INFINITY, f64::min);
     if kappa_min == f64::INFINITY {
         return Ok(None);
     }
-    let kappa_lim = kappa_floor.min(0.5 * kappa_min);
+    let kappa_lim = match rule {
+        KappaLim::Paper => kappa_floor.min(0.5 * kappa_min),
+        KappaLim::Floor => kappa_floor,
+    };
+    // Paper: every positive support pixel (κ ≥ κ_min > κ_lim); floor: those with κ ≥ κ_floor.
+    let seeds = |i: usize| positive(i) && k[i] >= kappa_lim;
+    if !(0..k.len()).any(seeds) {
+        return Ok(None);
+    }
     let nb = Neighbourhood::new(nx, ny, np, ndim, axes);
     let mut keep = vec![false; k.len()];
     let mut stack: Vec<usize> = (0..k.len()).filter(|&i| seeds(i)).collect();
-    // Every seed has κ ≥ κ_min > κ_lim.
+    // Every seed has κ ≥ κ_lim.
     for &i in &stack {
         keep[i] = true;
     }
@@ -198,6 +235,52 @@ mod tests {
         .unwrap();
         assert_eq!(m.kappa_lim, 3e-3);
         assert!(m.keep[[0, 1, 0]], "0.004 ≥ 0.003, diagonal neighbour");
+    }
+
+    #[test]
+    fn the_floor_rule_ignores_faint_support_pixels() {
+        // Support pixels at κ = 1e-4 (a coarse-band outskirt) and 0.05; under the paper's rule
+        // κ_lim = 5e-5 and the 0.001 bridge joins (0, 2) to the mask; under the floor rule the
+        // 1e-4 pixel is no seed, κ_lim = 3e-3, and only the bright pixel and its 0.004
+        // neighbour are kept.
+        let kappa = array![[0.05, 0.004, 0.001, 0.001], [0.0, 0.0, 0.0, 1e-4]];
+        let support = array![[true, false, false, false], [false, false, false, true]];
+        let run = |rule| {
+            support_mask_with(
+                kappa.view().insert_axis(Axis(0)),
+                support.view().insert_axis(Axis(0)),
+                3e-3,
+                rule,
+                None,
+            )
+            .unwrap()
+            .unwrap()
+        };
+        let paper = run(KappaLim::Paper);
+        assert_eq!(paper.kappa_lim, 5e-5);
+        assert!(paper.keep[[0, 0, 2]] && paper.keep[[0, 1, 3]]);
+        let floor = run(KappaLim::Floor);
+        assert_eq!(floor.kappa_lim, 3e-3);
+        assert_eq!(floor.kappa_min, 1e-4);
+        let kept: Vec<_> = floor
+            .keep
+            .indexed_iter()
+            .filter(|(_, &k)| k)
+            .map(|(i, _)| i)
+            .collect();
+        assert_eq!(kept, vec![(0, 0, 0), (0, 0, 1)]);
+        // Only faint support pixels: no seed under the floor rule.
+        let faint = array![[1e-3, 0.0]];
+        let fs = array![[true, false]];
+        assert!(support_mask_with(
+            faint.view().insert_axis(Axis(0)),
+            fs.view().insert_axis(Axis(0)),
+            3e-3,
+            KappaLim::Floor,
+            None
+        )
+        .unwrap()
+        .is_none());
     }
 
     #[test]

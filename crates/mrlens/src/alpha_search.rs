@@ -1,6 +1,7 @@
 //! Choosing the regularisation α_b of each wavelet band (spec `reconstruction-2d.md` §5.5).
 
 use crate::band_filter::{filter_coefficients, normalised_residual_rms};
+use crate::params::IsolatedCoefficients;
 use crate::plan::{MrLensPlan, Scratch};
 use wlmap_core::Result;
 
@@ -24,6 +25,27 @@ pub(crate) struct AlphaSearch {
 }
 
 impl MrLensPlan {
+    /// With `isolated_coefficients = "zero"`, sets to 0 the filtered coefficients of the
+    /// support pixels that the isolated-pixel rule removed (`sc.support_before` holds the
+    /// support as detected, `sc.support` after the removal).
+    fn apply_isolated_rule(&self, sc: &mut Scratch) {
+        if !(self.params.remove_isolated
+            && self.switches.isolated_coefficients == IsolatedCoefficients::Zero)
+        {
+            return;
+        }
+        let j_planes = self.params.scales - 1;
+        let n = j_planes * self.npix();
+        let before = sc.support_before.as_slice().expect("standard layout");
+        let after = sc.support.as_slice().expect("standard layout");
+        let wf = sc.wf.as_slice_mut().expect("standard layout");
+        for ((v, &b), &a) in wf[..n].iter_mut().zip(before).zip(after) {
+            if b && !a {
+                *v = 0.0;
+            }
+        }
+    }
+
     /// Spec §5.5. Each wavelet band `b ≥ first_detect_scale` keeps a bracket
     /// `[α_min, α_max] = [0, 100]`; at most 20 times: `α_b` = bracket midpoint, `W̃` = MEM
     /// filtering of `W` (§5.4), `I` = gen-1 sum of `W̃` (clipped at 0 if `positivity`),
@@ -60,6 +82,7 @@ impl MrLensPlan {
                 &mut sc.mem,
                 sc.wf.as_slice_mut().expect("standard layout"),
             );
+            self.apply_isolated_rule(sc);
             self.starlet
                 .synthesis_sum_into(sc.wf.view(), sc.image.view_mut())?;
             if p.positivity {
@@ -101,6 +124,7 @@ impl MrLensPlan {
             &mut sc.mem,
             sc.wf.as_slice_mut().expect("standard layout"),
         );
+        self.apply_isolated_rule(sc);
         Ok(AlphaSearch {
             alpha,
             s,

@@ -75,7 +75,9 @@ pub use mem::{
     MrLensRule, BISECTION_MAX_ITER, BISECTION_WIDTH, MIN_SNR_FRACTION, ROOT_FINDER_TOL,
 };
 pub use method::MrLens;
-pub use params::{MrLensParams, NoiseLevel, Preset, ResidualUpdate, Switches, Synthesis};
+pub use params::{
+    IsolatedCoefficients, MrLensParams, NoiseLevel, Preset, ResidualUpdate, Switches, Synthesis,
+};
 pub use plan::{MrLensOutput, MrLensPlan};
 pub use support::{fdr_band_support, ksigma_band_support, Detection};
 pub use wlmap_fourier::NyquistPolicy;

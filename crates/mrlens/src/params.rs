@@ -9,12 +9,18 @@ use serde::{Deserialize, Serialize};
 use wlmap_core::{Error, ParamDoc, Result};
 use wlmap_starlet::{Border, NoiseNorms};
 
-/// Which set of switches MRLens starts from (spec §5.8). Serialised as `"clean"` / `"compat"`.
+/// Which set of switches MRLens starts from (spec §5.8, §5.9). Serialised as `"paper"` /
+/// `"clean"` / `"compat"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Preset {
-    /// The library default: the same method with the public driver's quirks fixed.
+    /// The library default (spec §5.9): the public driver's reconstruction (gen-2 synthesis,
+    /// positive-only residual updates) with clean's exact noise model (periodic border, exact
+    /// norms, known σ), and coefficients removed from the support as isolated set to 0.
     #[default]
+    Paper,
+    /// The public driver with its quirks fixed, including its reconstruction (gen-1 sum,
+    /// full residual updates): the default before spec §5.9.
     Clean,
     /// Reproduces the public `wl_t2_filter` driver (Sparse2D).
     Compat,
@@ -61,6 +67,19 @@ pub enum ResidualUpdate {
     Full,
     /// `I ← I + max(Δ, 0)` (compat).
     PositiveOnly,
+}
+
+/// What happens to a coefficient that passed the k-sigma test but was removed from the support
+/// as isolated (spec §5.3). Serialised as `"keep"` / `"zero"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IsolatedCoefficients {
+    /// The MEM rule of §5.4 keeps it unchanged (|w| ≥ kσ_b), as Sparse2D does: it survives in
+    /// the map as a lone starlet atom.
+    #[default]
+    Keep,
+    /// It is treated as not significant and set to 0 in the filtered coefficients.
+    Zero,
 }
 
 /// Every user parameter of MRLens, with the paper's defaults (`MrLensParams::default()` =
@@ -134,9 +153,13 @@ pub struct MrLensParams {
     /// Synthesis R (preset: `sum` clean, `gen2` compat).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub synthesis: Option<Synthesis>,
-    /// Residual update (preset: `full` clean, `positive_only` compat).
+    /// Residual update (preset: `positive_only` paper and compat, `full` clean).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub residual_update: Option<ResidualUpdate>,
+    /// What the filtered coefficients of support pixels removed as isolated become (preset:
+    /// `zero` paper, `keep` clean and compat).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub isolated_coefficients: Option<IsolatedCoefficients>,
 }
 
 impl Default for MrLensParams {
@@ -164,12 +187,20 @@ pub struct Switches {
     pub synthesis: Synthesis,
     /// Residual update.
     pub residual_update: ResidualUpdate,
+    /// Coefficients of removed isolated support pixels.
+    pub isolated_coefficients: IsolatedCoefficients,
 }
 
 impl Preset {
     /// The switches this preset sets (spec §5.8).
     pub fn switches(self) -> Switches {
         match self {
+            Preset::Paper => Switches {
+                synthesis: Synthesis::Gen2,
+                residual_update: ResidualUpdate::PositiveOnly,
+                isolated_coefficients: IsolatedCoefficients::Zero,
+                ..Preset::Clean.switches()
+            },
             Preset::Clean => Switches {
                 ks_nyquist: NyquistPolicy::Complex,
                 border: Border::Periodic,
@@ -179,6 +210,7 @@ impl Preset {
                 mem_solver: MemSolver::RootFinder,
                 synthesis: Synthesis::Sum,
                 residual_update: ResidualUpdate::Full,
+                isolated_coefficients: IsolatedCoefficients::Keep,
             },
             Preset::Compat => Switches {
                 ks_nyquist: NyquistPolicy::ZeroP2,
@@ -189,6 +221,7 @@ impl Preset {
                 mem_solver: MemSolver::Bisection,
                 synthesis: Synthesis::Gen2,
                 residual_update: ResidualUpdate::PositiveOnly,
+                isolated_coefficients: IsolatedCoefficients::Keep,
             },
         }
     }
@@ -196,10 +229,10 @@ impl Preset {
 
 impl MrLensParams {
     /// The paper's configuration (spec §5.8 `paper_ksigma(k)`): N_s = 6, k-sigma with the same
-    /// `k` on every band, isolated-pixel removal on, `Clean` switches, 10 iterations.
+    /// `k` on every band, isolated-pixel removal on, `Paper` switches (§5.9), 10 iterations.
     pub fn paper_ksigma(k: f64) -> Self {
         MrLensParams {
-            preset: Preset::Clean,
+            preset: Preset::Paper,
             scales: 6,
             detection: Detection::KSigma,
             k_sigma: k,
@@ -223,6 +256,7 @@ impl MrLensParams {
             mem_solver: None,
             synthesis: None,
             residual_update: None,
+            isolated_coefficients: None,
         }
     }
 
@@ -249,6 +283,9 @@ impl MrLensParams {
             mem_solver: self.mem_solver.unwrap_or(p.mem_solver),
             synthesis: self.synthesis.unwrap_or(p.synthesis),
             residual_update: self.residual_update.unwrap_or(p.residual_update),
+            isolated_coefficients: self
+                .isolated_coefficients
+                .unwrap_or(p.isolated_coefficients),
         }
     }
 
@@ -369,6 +406,10 @@ impl MrLensParams {
                 "residual_update",
                 residual_update_name(sw.residual_update).into(),
             ),
+            kv(
+                "isolated_coefficients",
+                isolated_coefficients_name(sw.isolated_coefficients).into(),
+            ),
         ]
     }
 
@@ -382,7 +423,7 @@ impl MrLensParams {
             help,
         };
         vec![
-            pd("preset", "clean".into(), "", "switch set: \"clean\" (library default) or \"compat\" (reproduces Sparse2D wl_t2_filter); the eight switch keys below override it one by one"),
+            pd("preset", "paper".into(), "", "switch set: \"paper\" (library default, reconstruction-2d.md §5.9), \"clean\" (the default before §5.9) or \"compat\" (reproduces Sparse2D wl_t2_filter); the nine switch keys below override it one by one (their defaults are listed as paper | clean | compat)"),
             pd("scales", d.scales.to_string(), "", "starlet bands N_s including the coarse plane (paper: 6); 2 ≤ scales, 2^(scales−1) < min(nx, ny)"),
             pd("detection", "k_sigma".into(), "", "multiresolution support rule: \"k_sigma\" (paper) or \"fdr\""),
             pd("k_sigma", d.k_sigma.to_string(), "σ", "k of the k-sigma support, same on every band (paper: 3, 3.5, 4); > 0"),
@@ -398,20 +439,22 @@ impl MrLensParams {
             pd("alpha_user", d.alpha_user.to_string(), "", "multiplier of the α_b found by the search; ≥ 0"),
             pd("noise_mc", d.noise_mc.to_string(), "", "Monte-Carlo realisations of the per-pixel band noise (masks or per-pixel σ with a non-periodic border); ≥ 16"),
             pd("noise_seed", d.noise_seed.to_string(), "", "master seed of those Monte-Carlo realisations"),
-            pd("ks_nyquist", "preset (complex | zero_p2)".into(), "", "Kaiser–Squires Nyquist policy: \"complex\" or \"zero_p2\""),
-            pd("border", "preset (periodic | cont)".into(), "", "starlet border: \"cont\", \"mirror\", \"periodic\", \"zero\", \"symmetric\""),
-            pd("noise_norms", "preset (exact | sparse2d_table)".into(), "", "band noise norms: \"exact\" or \"sparse2d_table\" (≤ 7 bands)"),
-            pd("noise_level", "preset (known | map_std)".into(), "", "σ of the κ map: \"known\", \"mad\", \"median_residual\", \"map_std\""),
-            pd("fdr_rule", "preset (textbook | sparse2d_compat)".into(), "", "Benjamini–Hochberg variant: \"textbook\" or \"sparse2d_compat\""),
-            pd("mem_solver", "preset (root_finder | bisection)".into(), "", "MEM root solver: \"root_finder\" (1e-10) or \"bisection\" ([0, y+3], width 1e-3)"),
-            pd("synthesis", "preset (sum | gen2)".into(), "", "synthesis of the iterative reconstruction: \"sum\" or \"gen2\""),
-            pd("residual_update", "preset (full | positive_only)".into(), "", "residual update: \"full\" or \"positive_only\""),
+            pd("ks_nyquist", "preset (complex | complex | zero_p2)".into(), "", "Kaiser–Squires Nyquist policy: \"complex\" or \"zero_p2\""),
+            pd("border", "preset (periodic | periodic | cont)".into(), "", "starlet border: \"cont\", \"mirror\", \"periodic\", \"zero\", \"symmetric\""),
+            pd("noise_norms", "preset (exact | exact | sparse2d_table)".into(), "", "band noise norms: \"exact\" or \"sparse2d_table\" (≤ 7 bands)"),
+            pd("noise_level", "preset (known | known | map_std)".into(), "", "σ of the κ map: \"known\", \"mad\", \"median_residual\", \"map_std\""),
+            pd("fdr_rule", "preset (textbook | textbook | sparse2d_compat)".into(), "", "Benjamini–Hochberg variant: \"textbook\" or \"sparse2d_compat\""),
+            pd("mem_solver", "preset (root_finder | root_finder | bisection)".into(), "", "MEM root solver: \"root_finder\" (1e-10) or \"bisection\" ([0, y+3], width 1e-3)"),
+            pd("synthesis", "preset (gen2 | sum | gen2)".into(), "", "synthesis of the iterative reconstruction: \"sum\" or \"gen2\""),
+            pd("residual_update", "preset (positive_only | full | positive_only)".into(), "", "residual update: \"full\" or \"positive_only\""),
+            pd("isolated_coefficients", "preset (zero | keep | keep)".into(), "", "coefficients of support pixels removed as isolated: \"zero\" or \"keep\" (unchanged, as Sparse2D)"),
         ]
     }
 }
 
 fn preset_name(v: Preset) -> &'static str {
     match v {
+        Preset::Paper => "paper",
         Preset::Clean => "clean",
         Preset::Compat => "compat",
     }
@@ -467,6 +510,12 @@ fn synthesis_name(v: Synthesis) -> &'static str {
     match v {
         Synthesis::Sum => "sum",
         Synthesis::Gen2 => "gen2",
+    }
+}
+fn isolated_coefficients_name(v: IsolatedCoefficients) -> &'static str {
+    match v {
+        IsolatedCoefficients::Keep => "keep",
+        IsolatedCoefficients::Zero => "zero",
     }
 }
 fn residual_update_name(v: ResidualUpdate) -> &'static str {

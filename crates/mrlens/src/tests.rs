@@ -364,6 +364,7 @@ fn with_switch(mut p: MrLensParams, which: usize, to: Switches) -> MrLensParams 
         5 => p.mem_solver = Some(to.mem_solver),
         6 => p.synthesis = Some(to.synthesis),
         7 => p.residual_update = Some(to.residual_update),
+        8 => p.isolated_coefficients = Some(to.isolated_coefficients),
         _ => unreachable!(),
     }
     p
@@ -414,6 +415,78 @@ fn compat_and_clean_differ_only_through_the_listed_switches() {
             );
         }
     }
+}
+
+#[test]
+fn the_paper_preset_is_clean_with_the_public_reconstruction_and_zeroed_isolated_pixels() {
+    let paper = Preset::Paper.switches();
+    let clean = Preset::Clean.switches();
+    let compat = Preset::Compat.switches();
+    assert_eq!(MrLensParams::default().preset, Preset::Paper);
+    assert_eq!(paper.synthesis, compat.synthesis);
+    assert_eq!(paper.residual_update, compat.residual_update);
+    assert_eq!(paper.isolated_coefficients, IsolatedCoefficients::Zero);
+    assert_eq!(clean.isolated_coefficients, IsolatedCoefficients::Keep);
+    assert_eq!(compat.isolated_coefficients, IsolatedCoefficients::Keep);
+    // Everything else is clean's.
+    let as_clean = Switches {
+        synthesis: clean.synthesis,
+        residual_update: clean.residual_update,
+        isolated_coefficients: clean.isolated_coefficients,
+        ..paper
+    };
+    assert_eq!(as_clean, clean);
+    // Paper with its three reconstruction switches set to clean's is clean, bit for bit.
+    let sigma = sigma_pix();
+    let (s1, s2) = shear_of(&gaussian_blob(0.3, 2.5));
+    let (n1, n2) = noise(9, sigma);
+    let data = maps(&s1 + &n1, &s2 + &n2, sigma);
+    let run = |p: MrLensParams| plan(p).reconstruct_detailed(&data).unwrap();
+    let mut p = MrLensParams {
+        preset: Preset::Paper,
+        ..MrLensParams::paper_ksigma(3.0)
+    };
+    for which in [6, 7, 8] {
+        p = with_switch(p, which, clean);
+    }
+    assert_eq!(
+        run(p),
+        run(MrLensParams {
+            preset: Preset::Clean,
+            ..MrLensParams::paper_ksigma(3.0)
+        })
+    );
+}
+
+#[test]
+fn coefficients_removed_as_isolated_are_zeroed_or_kept() {
+    // A noiseless κ spike of 0.2 at (x, y) = (40, 20). Its band-0 coefficient is
+    // (1 − (6/16)²) 0.2 = 0.172 = 4.2 σ_0 (σ_0 = 0.891 σ, σ = 0.0456), its band-1 coefficient
+    // ((6/16)² − (44/256)²) 0.2 = 0.022 = 2.4 σ_1 (σ_1 = 0.201 σ): at k = 3 the support is the
+    // single band-0 pixel, which the isolated-pixel rule removes. `keep` leaves the lone
+    // band-0 atom in κ (|w| ≥ kσ is not MEM-filtered); `zero` removes it, leaving the
+    // MEM-filtered coarser bands (≤ 0.022 + 0.0059 + … at that pixel).
+    let sigma = sigma_pix();
+    let mut kappa = Array2::zeros((64, 64));
+    kappa[[20, 40]] = 0.2;
+    let (g1, g2) = shear_of(&kappa);
+    let data = maps(g1, g2, sigma);
+    let run = |iso| {
+        plan(MrLensParams {
+            isolated_coefficients: Some(iso),
+            ..MrLensParams::paper_ksigma(3.0)
+        })
+        .reconstruct_detailed(&data)
+        .unwrap()
+    };
+    let keep = run(IsolatedCoefficients::Keep);
+    let zero = run(IsolatedCoefficients::Zero);
+    assert_eq!(keep.isolated_removed, 1);
+    assert!(keep.support.iter().all(|&s| !s));
+    assert_eq!(keep.support, zero.support);
+    assert!(keep.kappa[[20, 40]] > 0.15, "{}", keep.kappa[[20, 40]]);
+    assert!(zero.kappa[[20, 40]] < 0.05, "{}", zero.kappa[[20, 40]]);
+    assert!(zero.kappa[[20, 40]] >= 0.0);
 }
 
 #[test]

@@ -63,6 +63,9 @@ pub struct SurveyOptions {
     pub photo_z_sigma0: f64,
     /// Number of equal-count photo-z bins.
     pub source_bins: usize,
+    /// Upper end of the sources' true-redshift range (`docs/results.md` §8): n(z) is truncated
+    /// there and renormalised, the galaxy density staying `galaxies_per_arcmin2`.
+    pub source_z_max: f64,
     /// Sub-pixel sampling.
     pub supersample: usize,
     /// Reduced shear.
@@ -81,6 +84,7 @@ impl Default for SurveyOptions {
             sigma_e: 0.25,
             photo_z_sigma0: 0.05,
             source_bins: 30,
+            source_z_max: SmailNz::paper().z_max,
             supersample: 1,
             reduced_shear: false,
             poisson_counts: false,
@@ -103,7 +107,10 @@ impl SurveyOptions {
             cosmology: self.cosmology,
             sigma_e: self.sigma_e,
             sources: Sources::Tomographic {
-                nz: SmailNz::paper(),
+                nz: SmailNz {
+                    z_max: self.source_z_max,
+                    ..SmailNz::paper()
+                },
                 bins,
             },
             supersample: self.supersample,
@@ -156,7 +163,14 @@ impl SimConfig {
             ));
         }
         match &self.sources {
-            Sources::Tomographic { bins, .. } => {
+            Sources::Tomographic { bins, nz } => {
+                if !(nz.z_max.is_finite() && (0.1..=10.0).contains(&nz.z_max)) {
+                    return Err(Error::param(
+                        "source_z_max",
+                        nz.z_max,
+                        "must be in 0.1 … 10 (true redshift)",
+                    ));
+                }
                 if bins.n_bins == 0 {
                     return Err(Error::param("source_bins", bins.n_bins, "must be ≥ 1"));
                 }
