@@ -47,6 +47,8 @@ pub struct ActiveSet {
     /// Packed lower-triangular Cholesky factor of H restricted to the active set.
     chol: Vec<f64>,
     excluded: Vec<bool>,
+    /// Atoms kept out of the fit until [`ActiveSet::bar`] changes it.
+    barred: Vec<bool>,
     history: Vec<f64>,
 }
 
@@ -110,7 +112,16 @@ impl ActiveSet {
         self.a.resize(n1, 0.0);
         self.w.resize(n1, 0.0);
         self.excluded.resize(n1, false);
+        self.barred.resize(n1, false);
         Ok(())
+    }
+
+    /// Keeps the atoms with `barred[p]` out of the active set in later solves (`barred` has one
+    /// entry per atom; active atoms should not be barred, their amplitudes are not touched).
+    pub fn bar(&mut self, barred: &[bool]) {
+        self.barred.clear();
+        self.barred.extend_from_slice(barred);
+        self.barred.resize(self.len(), false);
     }
 
     /// The linear term c.
@@ -214,7 +225,12 @@ impl ActiveSet {
         }
         let mut best: Option<(usize, f64)> = None;
         for (j, (&w, &s)) in self.w.iter().zip(&self.scale).enumerate() {
-            if self.excluded[j] || in_active[j] || (nonneg && w <= 0.0) || w == 0.0 {
+            if self.excluded[j]
+                || self.barred[j]
+                || in_active[j]
+                || (nonneg && w <= 0.0)
+                || w == 0.0
+            {
                 continue;
             }
             let gain = 0.5 * w * w / s;
@@ -225,10 +241,14 @@ impl ActiveSet {
         best
     }
 
-    /// Largest single-atom decrease still available, over all atoms (active ones use |w|).
+    /// Largest single-atom decrease still available, over all atoms that are not barred
+    /// (active ones use |w|).
     fn kkt(&self, nonneg: bool) -> f64 {
         let mut k = 0.0f64;
         for (j, (&w, &s)) in self.w.iter().zip(&self.scale).enumerate() {
+            if self.barred[j] {
+                continue;
+            }
             let g = if self.a[j] != 0.0 || !nonneg {
                 w.abs()
             } else {
@@ -250,6 +270,26 @@ impl ActiveSet {
         rank_tol: f64,
         max_iter: usize,
     ) -> Result<FitReport> {
+        self.solve_significant(atoms, oracle, nonneg, tol, 0.0, rank_tol, max_iter)
+    }
+
+    /// [`ActiveSet::solve`] in which an atom enters the active set only while it is
+    /// significant: its single-atom decrease w_j²/(2H_jj), with the exact H_jj, must exceed
+    /// `min_gain` (= k²/2 for a k-sigma test: w_j/√H_jj is the atom's signal-to-noise ratio in
+    /// the current residual, since a noise-only residual has var w_j = H_jj). Candidates
+    /// that fail are set aside until the next back-step changes the residual. With
+    /// `min_gain = 0` this is the plain method.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_significant(
+        &mut self,
+        atoms: &[Atom],
+        oracle: &mut dyn GramColumns,
+        nonneg: bool,
+        tol: f64,
+        min_gain: f64,
+        rank_tol: f64,
+        max_iter: usize,
+    ) -> Result<FitReport> {
         let mut rep = FitReport::default();
         let n = self.len();
         self.history.clear();
@@ -260,7 +300,7 @@ impl ActiveSet {
                 rep.converged = true;
                 break;
             };
-            if gain <= tol {
+            if gain <= tol.max(min_gain) {
                 rep.converged = true;
                 break;
             }
@@ -270,6 +310,12 @@ impl ActiveSet {
             rep.iterations += 1;
             let mut col = vec![0.0; n];
             oracle.column(atoms, j, 0..n, &mut col)?;
+            let significant = 0.5 * self.w[j] * self.w[j] > min_gain * col[j];
+            if min_gain > 0.0 && !significant {
+                // Not significant with the exact H_jj (the ranking used an estimate).
+                self.excluded[j] = true;
+                continue;
+            }
             let mut h: Vec<f64> = self.active.iter().map(|&p| col[p]).collect();
             self.forward(&mut h);
             let d2 = col[j] - h.iter().map(|v| v * v).sum::<f64>();
@@ -403,6 +449,65 @@ mod tests {
                 x: 0,
             })
             .collect()
+    }
+
+    #[test]
+    fn the_significance_stop_leaves_only_insignificant_atoms_out() {
+        // Exit of solve_significant: every atom outside the active set (not barred) has
+        // w²/(2H_jj) ≤ min_gain, and every active atom solves the normal equations of the
+        // active block (w = 0 there); with min_gain = 0 it is the plain solve; barred atoms
+        // never enter.
+        let n = 30;
+        let (h, c) = problem(n, 40, 5);
+        let at = atoms(n);
+        let diag: Vec<f64> = (0..n).map(|i| h[i * n + i]).collect();
+        let run = |min_gain: f64, barred: Option<&[bool]>| {
+            let mut g = Dense { h: h.clone(), n };
+            let mut s = ActiveSet::new();
+            s.append(&at, &c, &diag, &mut g).unwrap();
+            if let Some(b) = barred {
+                s.bar(b);
+            }
+            let rep = s
+                .solve_significant(&at, &mut g, true, 1e-20, min_gain, 1e-12, 1000)
+                .unwrap();
+            assert!(rep.converged);
+            s.amplitudes().to_vec()
+        };
+        let gain = |a: &[f64], i: usize| {
+            let w: f64 = c[i] - (0..n).map(|j| h[i * n + j] * a[j]).sum::<f64>();
+            (w, 0.5 * w * w / h[i * n + i])
+        };
+        let plain = run(0.0, None);
+        let active_plain = plain.iter().filter(|&&v| v > 0.0).count();
+        // A threshold between the largest and the smallest initial gains, so the stop acts.
+        let g0: Vec<f64> = (0..n).map(|i| gain(&vec![0.0; n], i).1).collect();
+        let min_gain = 0.25 * g0.iter().cloned().fold(0.0, f64::max);
+        let sig = run(min_gain, None);
+        let active_sig = sig.iter().filter(|&&v| v > 0.0).count();
+        assert!(
+            active_sig >= 1 && active_sig < active_plain,
+            "{active_sig} vs {active_plain}"
+        );
+        for i in 0..n {
+            let (w, g) = gain(&sig, i);
+            if sig[i] > 0.0 {
+                assert!(w.abs() < 1e-10, "active atom {i}: w = {w}");
+            } else if w > 0.0 {
+                assert!(
+                    g <= min_gain * (1.0 + 1e-12),
+                    "atom {i}: gain {g} > {min_gain}"
+                );
+            }
+        }
+        assert_eq!(run(0.0, None), plain);
+        let mut barred = vec![false; n];
+        let top = (0..n)
+            .max_by(|&a, &b| plain[a].total_cmp(&plain[b]))
+            .unwrap();
+        barred[top] = true;
+        let without_top = run(0.0, Some(&barred));
+        assert_eq!(without_top[top], 0.0);
     }
 
     #[test]

@@ -74,7 +74,8 @@ pub use noise_levels::{
     weighted_filter_energy, MonteCarloLevels, NoiseLevels,
 };
 pub use params::{
-    AtomLattice, GlimpseParams, MaskThresholds, Operator, Preconditioner, Solver, Thresholds,
+    AtomLattice, Completion, FitSelection, GlimpseParams, MaskThresholds, Operator, Preconditioner,
+    Solver, Thresholds,
 };
 pub use plan::GlimpsePlan;
 pub use power_iteration::{power_iteration, PowerIteration};

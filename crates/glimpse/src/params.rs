@@ -75,6 +75,58 @@ pub enum Preconditioner {
     None,
 }
 
+/// Which of the atoms admitted by the significance test take part in the fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FitSelection {
+    /// An atom enters the fit only while it is significant at k σ in the current residual
+    /// (w_p/√H_pp > k): the atoms of one line of sight compete for the signal, so a cluster
+    /// explained by its own plane leaves the others' atoms out (`docs/results.md` §9).
+    /// `"significant"`.
+    #[default]
+    Significant,
+    /// Every admitted atom is fitted (the non-negative least-squares fit runs to
+    /// convergence on the whole support; the behaviour before `docs/results.md` §9). `"all"`.
+    All,
+}
+
+impl FitSelection {
+    fn as_str(self) -> &'static str {
+        match self {
+            FitSelection::Significant => "significant",
+            FitSelection::All => "all",
+        }
+    }
+}
+
+/// What the fit may add once the significant atoms are chosen (`fit_selection =
+/// "significant"`; `docs/results.md` §9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Completion {
+    /// No last fit: only significant atoms (default). `"none"`.
+    #[default]
+    None,
+    /// A last fit in which every admitted atom of a chosen atom's plane, at the same or a
+    /// coarser band and centred within one lattice spacing of it, may enter without the
+    /// significance test: the test decides where and on which plane a structure lies, the fit
+    /// then adds its extended profile (atoms of other planes stay out). Recovers the mass of
+    /// noise-free clusters within 10 % (the significant atoms alone can hold as little as
+    /// 0.54 of it), but at z = 0.05 the added coarse atoms lift δ above δ_min = 1 over much
+    /// of the map and the cluster fragments (`docs/results.md` §9), so it is not the
+    /// default. `"same_plane"`.
+    SamePlane,
+}
+
+impl Completion {
+    fn as_str(self) -> &'static str {
+        match self {
+            Completion::SamePlane => "same_plane",
+            Completion::None => "none",
+        }
+    }
+}
+
 /// The significance test next to masked pixels (W_i = 0 in a bin that has data elsewhere).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -176,6 +228,13 @@ pub struct GlimpseParams {
     pub atom_lattice: AtomLattice,
     /// Fit solver.
     pub solver: Solver,
+    /// Which admitted atoms take part in the fit (active-set solver).
+    pub fit_selection: FitSelection,
+    /// The last fit after the significant atoms are chosen.
+    pub completion: Completion,
+    /// Significance an atom needs to enter the fit with `fit_selection = "significant"`, in σ
+    /// of its own amplitude; `None` (default) = `k_sigma`.
+    pub fit_k: Option<f64>,
     /// Preconditioner of the projected-gradient solver.
     pub preconditioner: Preconditioner,
     /// Maximum support-growth rounds (test, fit, test the residual, …; ≥ 1).
@@ -206,6 +265,9 @@ impl Default for GlimpseParams {
             operator: Operator::Auto,
             atom_lattice: AtomLattice::Decimated,
             solver: Solver::ActiveSet,
+            fit_selection: FitSelection::Significant,
+            completion: Completion::None,
+            fit_k: None,
             preconditioner: Preconditioner::Jacobi,
             max_rounds: 20,
             max_fit_iterations: 20_000,
@@ -246,6 +308,11 @@ impl GlimpseParams {
                 self.z_max,
                 &format!("must be finite and > z_min = {}", self.z_min),
             ));
+        }
+        if let Some(k) = self.fit_k {
+            if !(k.is_finite() && k > 0.0) {
+                return Err(Error::param("fit_k", k, "must be finite and > 0 (σ)"));
+            }
         }
         if self.n_mc < 2 {
             return Err(Error::param("n_mc", self.n_mc, "must be ≥ 2"));
@@ -290,6 +357,12 @@ impl GlimpseParams {
             kv("operator", self.operator.as_str().to_string()),
             kv("atom_lattice", self.atom_lattice.as_str().to_string()),
             kv("solver", self.solver.as_str().to_string()),
+            kv("fit_selection", self.fit_selection.as_str().to_string()),
+            kv("completion", self.completion.as_str().to_string()),
+            kv(
+                "fit_k",
+                self.fit_k.map_or("k_sigma".into(), |k| k.to_string()),
+            ),
             kv("preconditioner", self.preconditioner.as_str().to_string()),
             kv("max_rounds", self.max_rounds.to_string()),
             kv("max_fit_iterations", self.max_fit_iterations.to_string()),
@@ -333,6 +406,12 @@ impl GlimpseParams {
                 "synthesis atoms of band j on a 2^max(j−1,0) lattice (decimated) or every pixel (full)"),
             doc("solver", "active_set".into(), "",
                 "fit solver: active_set (exact Lawson–Hanson) | projected_gradient (FISTA)"),
+            doc("fit_selection", "significant".into(), "",
+                "atoms in the fit (active_set): significant (an atom enters only while w/√H > k in the residual, so the planes of a line of sight compete) | all (every admitted atom)"),
+            doc("completion", "none".into(), "",
+                "last fit with fit_selection = significant: none | same_plane (admitted atoms of a chosen atom's plane, same or coarser band, centred within one lattice spacing, enter freely: masses within 10 % on noise-free clusters, low-z clusters fragment in noise)"),
+            doc("fit_k", "k_sigma".into(), "σ",
+                "significance an atom needs to enter the fit with fit_selection = significant (> 0); default k_sigma"),
             doc("preconditioner", "jacobi".into(), "",
                 "preconditioner of the projected_gradient solver: jacobi | none"),
             doc("max_rounds", d.max_rounds.to_string(), "",

@@ -27,7 +27,7 @@ use crate::fft_operator::{FftOperator, OperatorWorkspace};
 use crate::gram::{FastGram, FftGram, GramColumns};
 use crate::noise_levels::NoiseLevels;
 use crate::projected_gradient::projected_gradient;
-use crate::{Atom, AtomDictionary, GlimpseParams, LineOfSight, Solver};
+use crate::{Atom, AtomDictionary, Completion, FitSelection, GlimpseParams, LineOfSight, Solver};
 use ndarray::{Array3, Array4, Axis};
 use std::collections::HashSet;
 use wlmap_core::Result;
@@ -90,6 +90,8 @@ pub struct FitOutcome {
     pub kkt: f64,
     /// q after each round's fit (non-increasing).
     pub q_rounds: Vec<f64>,
+    /// Atoms that entered in the same-plane completion fit (`completion = "same_plane"`).
+    pub completion_atoms: usize,
 }
 
 enum Gram<'a> {
@@ -154,6 +156,7 @@ impl SupportFit<'_> {
             fit_converged: true,
             kkt: 0.0,
             q_rounds: Vec::new(),
+            completion_atoms: 0,
         };
         for _round in 0..self.params.max_rounds {
             out.rounds += 1;
@@ -217,11 +220,19 @@ impl SupportFit<'_> {
             set.append(&atoms, &c_new, &scale_new, gram.oracle())?;
             match self.params.solver {
                 Solver::ActiveSet => {
-                    let rep = set.solve(
+                    let min_gain = match self.params.fit_selection {
+                        FitSelection::Significant => {
+                            let kf = self.params.fit_k.unwrap_or(k);
+                            0.5 * kf * kf
+                        }
+                        FitSelection::All => 0.0,
+                    };
+                    let rep = set.solve_significant(
                         &atoms,
                         gram.oracle(),
                         nonneg,
                         self.params.fit_tol,
+                        min_gain,
                         self.params.rank_tol,
                         self.params.max_fit_iterations,
                     )?;
@@ -271,12 +282,73 @@ impl SupportFit<'_> {
                 .and(&hd)
                 .for_each(|r, &bv, &h| *r = bv - h);
         }
+        let complete = self.params.fit_selection == FitSelection::Significant
+            && self.params.completion == Completion::SamePlane
+            && self.params.solver == Solver::ActiveSet
+            && amplitudes.iter().any(|&a| a != 0.0);
+        if complete {
+            // The test chose the structures and their planes; now every admitted atom of the
+            // same plane, at the same or a coarser band, centred within one lattice spacing of
+            // a chosen atom (the structure's own extended profile) may enter the fit freely.
+            let chosen: Vec<usize> = (0..atoms.len()).filter(|&p| amplitudes[p] != 0.0).collect();
+            let barred: Vec<bool> = atoms
+                .iter()
+                .enumerate()
+                .map(|(p, a)| {
+                    amplitudes[p] == 0.0
+                        && !chosen.iter().any(|&q| {
+                            let c = &atoms[q];
+                            let s = self.dict.spacing(a.band);
+                            let d = |u: usize, v: usize, n: usize| {
+                                let d = u.abs_diff(v);
+                                d.min(n - d)
+                            };
+                            c.plane == a.plane
+                                && a.band >= c.band
+                                && d(a.x, c.x, nx) <= s
+                                && d(a.y, c.y, ny) <= s
+                        })
+                })
+                .collect();
+            set.bar(&barred);
+            let rep = set.solve_significant(
+                &atoms,
+                gram.oracle(),
+                nonneg,
+                self.params.fit_tol,
+                0.0,
+                self.params.rank_tol,
+                self.params.max_fit_iterations,
+            )?;
+            out.iterations += rep.iterations;
+            out.removals += rep.removals;
+            out.dependent += rep.dependent;
+            out.fit_converged &= rep.converged;
+            out.kkt = rep.kkt;
+            amplitudes = set.amplitudes().to_vec();
+            out.completion_atoms = amplitudes
+                .iter()
+                .zip(&chosen_mask(&chosen, atoms.len()))
+                .filter(|(&a, &c)| a != 0.0 && !c)
+                .count();
+            out.q = set.objective();
+            out.q_rounds.push(out.q);
+            synthesise(self.dict, &atoms, &amplitudes, &mut delta);
+        }
         out.delta = delta;
         out.atoms = atoms;
         out.amplitudes = amplitudes;
         out.significant = significant;
         Ok(out)
     }
+}
+
+fn chosen_mask(chosen: &[usize], n: usize) -> Vec<bool> {
+    let mut m = vec![false; n];
+    for &p in chosen {
+        m[p] = true;
+    }
+    m
 }
 
 /// δ = Σ_p a_p φ_p (only atoms with a_p ≠ 0 are stamped, so δ is exactly 0.0 outside their

@@ -5,7 +5,7 @@ mod common;
 
 use ndarray::Array3;
 use wlmap_core::{NoiseSigma, Reconstructor, ShearMaps};
-use wlmap_glimpse::{Glimpse, GlimpseParams, Preconditioner, Solver};
+use wlmap_glimpse::{FitSelection, Glimpse, GlimpseParams, Preconditioner, Solver};
 
 #[test]
 fn projected_gradient_reaches_the_active_set_optimum() {
@@ -13,7 +13,8 @@ fn projected_gradient_reaches_the_active_set_optimum() {
     // first test and on the fitted residual). The active set is exact; FISTA converges slowly
     // along the ill-conditioned line of sight, so compare the objective (χ²/2): after 20000
     // iterations it is within 1e-3 of the optimum — far below the noise scale Δχ² ~ 1 — and
-    // never below it (up to rounding).
+    // never below it (up to rounding). The active set runs the plain fit (fit_selection =
+    // "all"): the significance stop of the default is a property of the active-set solver only.
     let survey = common::paper_survey();
     let data = common::add(
         &common::cluster_shear(survey, 5e14, 0.35),
@@ -21,6 +22,7 @@ fn projected_gradient_reaches_the_active_set_optimum() {
     );
     let exact = Glimpse::new(GlimpseParams {
         max_rounds: 1,
+        fit_selection: FitSelection::All,
         ..Default::default()
     })
     .unwrap()
@@ -122,8 +124,11 @@ fn without_positivity_the_fit_is_signed_but_still_confined_to_the_support() {
         &common::cluster_shear(survey, 5e14, 0.35),
         &common::noise(survey, 8),
     );
+    // The plain fit (fit_selection = "all"): with the significance stop only atoms beyond
+    // ±4σ enter, and on this field none is negative.
     let params = GlimpseParams {
         positivity: false,
+        fit_selection: FitSelection::All,
         ..Default::default()
     };
     let rec = Glimpse::new(params)
