@@ -38,7 +38,7 @@ pub use reconstruction::{Plane, Quantity, Reconstruction};
 pub use reconstructor::{Dimensionality, Documented, Plan, Reconstructor};
 pub use redshift_bin::RedshiftBin;
 pub use seeds::{splitmix64, stream_seed, stream_seed_raw, Purpose};
-pub use shear_maps::{NoiseSigma, ShearMaps};
+pub use shear_maps::{NoiseSigma, ShearMaps, MAX_ABS_SHEAR, NOISE_SIGMA_RANGE};
 pub use survey::Survey;
 
 /// The shear sign convention used throughout, as recorded in output headers (`SHEARCNV`).

@@ -25,6 +25,34 @@ pub struct ShearMaps {
     pub noise: NoiseSigma,
 }
 
+/// The largest |γ| a shear map may hold (either component). Weak-lensing shears are ≪ 1 and
+/// even the reduced shear of a strong-lensing core stays of order 1; a value above 10 is a
+/// corrupt file or a unit error, not data, and would only make the methods run long on
+/// nonsense.
+pub const MAX_ABS_SHEAR: f64 = 10.0;
+
+/// The range of a finite per-pixel or per-bin noise σ: outside it the inverse-variance weights
+/// 1/σ² overflow or underflow f64 arithmetic (σ = 5.7×10⁻²⁰⁴ makes a weight of 3×10⁴⁰⁶), and
+/// no survey has a shear noise below 10⁻⁸ (σ_e/√N with N ≤ 10¹⁴ galaxies per pixel) or a
+/// finite one above 10⁸ (use σ = ∞ for a masked pixel).
+pub const NOISE_SIGMA_RANGE: (f64, f64) = (1e-8, 1e8);
+
+fn sigma_in_range(v: f64) -> bool {
+    v >= NOISE_SIGMA_RANGE.0 && v <= NOISE_SIGMA_RANGE.1
+}
+
+fn absurd_shear(g1: f64, g2: f64, bin: usize, y: usize, x: usize) -> Error {
+    let (ext, v) = if g1.abs() > MAX_ABS_SHEAR {
+        ("GAMMA1", g1)
+    } else {
+        ("GAMMA2", g2)
+    };
+    Error::InvalidData(format!(
+        "{ext} = {v:e} in bin {bin} at pixel (x={x}, y={y}): |γ| > {MAX_ABS_SHEAR} is not a \
+         shear a survey can produce (corrupt file or wrong units?)"
+    ))
+}
+
 impl ShearMaps {
     /// Validated data: equal shapes, finite shear where the noise is finite, σ > 0.
     pub fn new(gamma1: Array3<f64>, gamma2: Array3<f64>, noise: NoiseSigma) -> Result<Self> {
@@ -63,8 +91,8 @@ impl ShearMaps {
         }
     }
 
-    /// Checks shapes, that σ > 0 (∞ allowed for masked pixels) and that the shear is finite
-    /// wherever σ is finite.
+    /// Checks shapes, that σ lies in [`NOISE_SIGMA_RANGE`] (∞ allowed for masked pixels) and that
+    /// the shear is finite and at most [`MAX_ABS_SHEAR`] in absolute value wherever σ is finite.
     pub fn validate(&self) -> Result<()> {
         if self.gamma1.shape() != self.gamma2.shape() {
             return Err(Error::Shape(format!(
@@ -86,13 +114,10 @@ impl ShearMaps {
                         nb
                     )));
                 }
-                if let Some((b, v)) = s
-                    .iter()
-                    .enumerate()
-                    .find(|(_, v)| !(v.is_finite() && **v > 0.0))
-                {
+                if let Some((b, v)) = s.iter().enumerate().find(|(_, v)| !sigma_in_range(**v)) {
                     return Err(Error::InvalidData(format!(
-                        "noise sigma of bin {b} is {v}; it must be finite and > 0"
+                        "NOISE sigma of bin {b} is {v:e}; it must be finite and in {:e} … {:e}",
+                        NOISE_SIGMA_RANGE.0, NOISE_SIGMA_RANGE.1
                     )));
                 }
             }
@@ -104,9 +129,14 @@ impl ShearMaps {
                         self.gamma1.shape()
                     )));
                 }
-                if let Some(v) = a.iter().find(|v| v.is_nan() || **v <= 0.0) {
+                if let Some(((b, y, x), v)) = a
+                    .indexed_iter()
+                    .find(|(_, v)| !(sigma_in_range(**v) || **v == f64::INFINITY))
+                {
                     return Err(Error::InvalidData(format!(
-                        "per-pixel noise sigma {v} found; it must be > 0 (inf = masked)"
+                        "NOISE sigma {v:e} in bin {b} at pixel (x={x}, y={y}); it must be in \
+                         {:e} … {:e}, or inf for a masked pixel",
+                        NOISE_SIGMA_RANGE.0, NOISE_SIGMA_RANGE.1
                     )));
                 }
             }
@@ -122,26 +152,36 @@ impl ShearMaps {
         };
         if let (Some(g1), Some(g2)) = (g1, g2) {
             for (i, (a, b)) in g1.iter().zip(g2).enumerate() {
-                if !(a.is_finite() && b.is_finite()) {
+                // One comparison per value in the common case: NaN fails `<=`.
+                if !(a.abs() <= MAX_ABS_SHEAR && b.abs() <= MAX_ABS_SHEAR) {
                     let (bin, y, x) = (i / npix, (i % npix) / nx, i % nx);
                     let finite_sigma = match sig_pp {
                         Some(s) => s[i].is_finite(),
                         None => self.sigma(bin, y, x).is_finite(),
                     };
-                    if finite_sigma {
+                    if !finite_sigma {
+                        continue;
+                    }
+                    if !(a.is_finite() && b.is_finite()) {
                         return Err(Error::InvalidData(format!(
                             "non-finite shear ({a}, {b}) in bin {bin} at pixel (x={x}, y={y})"
                         )));
                     }
+                    return Err(absurd_shear(*a, *b, bin, y, x));
                 }
             }
         } else {
             for (((b, y, x), g1), g2) in self.gamma1.indexed_iter().zip(self.gamma2.iter()) {
                 let g1 = *g1;
-                if !(g1.is_finite() && g2.is_finite()) && self.sigma(b, y, x).is_finite() {
-                    return Err(Error::InvalidData(format!(
-                        "non-finite shear ({g1}, {g2}) in bin {b} at pixel (x={x}, y={y})"
-                    )));
+                if !(g1.abs() <= MAX_ABS_SHEAR && g2.abs() <= MAX_ABS_SHEAR)
+                    && self.sigma(b, y, x).is_finite()
+                {
+                    if !(g1.is_finite() && g2.is_finite()) {
+                        return Err(Error::InvalidData(format!(
+                            "non-finite shear ({g1}, {g2}) in bin {b} at pixel (x={x}, y={y})"
+                        )));
+                    }
+                    return Err(absurd_shear(g1, *g2, b, y, x));
                 }
             }
         }
@@ -237,6 +277,62 @@ mod tests {
         let e = ShearMaps::new(g1, Array3::zeros((1, 2, 3)), NoiseSigma::PerBin(vec![0.1]))
             .unwrap_err();
         assert!(e.to_string().contains("x=2, y=1"), "{e}");
+    }
+
+    #[test]
+    fn shear_no_survey_can_produce_is_rejected_naming_extension_and_pixel() {
+        // 10 itself is allowed (the bound is inclusive), 10.5 and 1e80 are not; a masked pixel
+        // (σ = ∞) may hold anything.
+        let mk = |g1v: f64, g2v: f64, masked: bool| {
+            let mut g1 = Array3::zeros((2, 2, 3));
+            let mut g2 = Array3::zeros((2, 2, 3));
+            g1[[1, 0, 2]] = g1v;
+            g2[[1, 0, 2]] = g2v;
+            let noise = if masked {
+                let mut s = Array3::from_elem((2, 2, 3), 0.1);
+                s[[1, 0, 2]] = f64::INFINITY;
+                NoiseSigma::PerPixel(s)
+            } else {
+                NoiseSigma::PerBin(vec![0.1, 0.1])
+            };
+            ShearMaps::new(g1, g2, noise)
+        };
+        assert!(mk(MAX_ABS_SHEAR, -MAX_ABS_SHEAR, false).is_ok());
+        let e = mk(1e80, 0.0, false).unwrap_err().to_string();
+        assert!(
+            e.contains("GAMMA1") && e.contains("1e80") && e.contains("bin 1"),
+            "{e}"
+        );
+        assert!(e.contains("x=2, y=0"), "{e}");
+        let e = mk(0.0, -10.5, false).unwrap_err().to_string();
+        assert!(e.contains("GAMMA2") && e.contains("-1.05e1"), "{e}");
+        assert!(mk(1e80, f64::NAN, true).is_ok());
+        // The non-standard-layout path says the same: an owned [x][y][b] array with reversed
+        // axes is [b][y][x] but not in standard order, so `as_slice` is None.
+        let mut xyb = Array3::zeros((3, 2, 1));
+        xyb[[0, 1, 0]] = 1e80;
+        let g1 = xyb.reversed_axes();
+        assert!(g1.as_slice().is_none());
+        let e = ShearMaps::new(g1, Array3::zeros((1, 2, 3)), NoiseSigma::PerBin(vec![0.1]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("GAMMA1") && e.contains("x=0, y=1"), "{e}");
+    }
+
+    #[test]
+    fn noise_sigma_outside_the_arithmetic_range_is_rejected() {
+        let zero = || Array3::zeros((1, 2, 2));
+        for bad in [0.0, -1.0, 5.7e-204, 1e9, f64::NAN, f64::INFINITY] {
+            let e = ShearMaps::new(zero(), zero(), NoiseSigma::PerBin(vec![bad])).unwrap_err();
+            assert!(e.to_string().contains("NOISE sigma of bin 0"), "{bad}: {e}");
+        }
+        let mut s = Array3::from_elem((1, 2, 2), 0.1);
+        s[[0, 1, 0]] = 5.7e-204;
+        let e = ShearMaps::new(zero(), zero(), NoiseSigma::PerPixel(s.clone())).unwrap_err();
+        assert!(e.to_string().contains("x=0, y=1"), "{e}");
+        s[[0, 1, 0]] = f64::INFINITY; // masked: fine
+        assert!(ShearMaps::new(zero(), zero(), NoiseSigma::PerPixel(s)).is_ok());
+        assert!(ShearMaps::new(zero(), zero(), NoiseSigma::PerBin(vec![1e-8])).is_ok());
     }
 
     #[test]

@@ -239,6 +239,9 @@ pub struct GlimpseParams {
     pub preconditioner: Preconditioner,
     /// Maximum support-growth rounds (test, fit, test the residual, …; ≥ 1).
     pub max_rounds: usize,
+    /// Maximum number of atoms in the support (≥ 1): a bound on the time and memory of a
+    /// reconstruction whatever the data (paper fields use 10²–10³).
+    pub max_atoms: usize,
     /// Iteration limit of the fit per round (≥ 1).
     pub max_fit_iterations: usize,
     /// Fit tolerance in units of the objective f = χ²/2: the fit stops when no atom could lower
@@ -270,6 +273,7 @@ impl Default for GlimpseParams {
             fit_k: None,
             preconditioner: Preconditioner::Jacobi,
             max_rounds: 20,
+            max_atoms: 10_000,
             max_fit_iterations: 20_000,
             fit_tol: 1e-9,
             rank_tol: 1e-12,
@@ -320,6 +324,9 @@ impl GlimpseParams {
         if self.max_rounds < 1 {
             return Err(Error::param("max_rounds", self.max_rounds, "must be ≥ 1"));
         }
+        if self.max_atoms < 1 {
+            return Err(Error::param("max_atoms", self.max_atoms, "must be ≥ 1"));
+        }
         if self.max_fit_iterations < 1 {
             return Err(Error::param(
                 "max_fit_iterations",
@@ -365,6 +372,7 @@ impl GlimpseParams {
             ),
             kv("preconditioner", self.preconditioner.as_str().to_string()),
             kv("max_rounds", self.max_rounds.to_string()),
+            kv("max_atoms", self.max_atoms.to_string()),
             kv("max_fit_iterations", self.max_fit_iterations.to_string()),
             kv("fit_tol", self.fit_tol.to_string()),
             kv("rank_tol", self.rank_tol.to_string()),
@@ -416,6 +424,8 @@ impl GlimpseParams {
                 "preconditioner of the projected_gradient solver: jacobi | none"),
             doc("max_rounds", d.max_rounds.to_string(), "",
                 "maximum support-growth rounds (test, fit, retest residual) (≥ 1)"),
+            doc("max_atoms", d.max_atoms.to_string(), "",
+                "maximum atoms in the support, a bound on time and memory for any data (≥ 1); the most significant are kept"),
             doc("max_fit_iterations", d.max_fit_iterations.to_string(), "",
                 "iteration limit of the fit in each round (≥ 1)"),
             doc("fit_tol", d.fit_tol.to_string(), "χ²/2",

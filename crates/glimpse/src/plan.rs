@@ -509,7 +509,11 @@ impl Plan for GlimpsePlan {
         let bool_f = |b: bool| if b { 1.0 } else { 0.0 };
         let diagnostics: Vec<(String, f64)> = vec![
             ("rounds", fit.rounds as f64),
+            ("max_rounds", self.params.max_rounds as f64),
             ("support_converged", bool_f(fit.support_converged)),
+            ("max_atoms", self.params.max_atoms as f64),
+            ("atom_cap_reached", bool_f(fit.atom_cap_reached)),
+            ("completion_atoms", fit.completion_atoms as f64),
             (
                 "significant_coefficients",
                 fit.significant.iter().filter(|&&s| s).count() as f64,
@@ -517,6 +521,7 @@ impl Plan for GlimpsePlan {
             ("atoms", fit.atoms.len() as f64),
             ("active_atoms", active as f64),
             ("fit_iterations", fit.iterations as f64),
+            ("max_fit_iterations", self.params.max_fit_iterations as f64),
             ("fit_removals", fit.removals as f64),
             ("fit_dependent_atoms", fit.dependent as f64),
             ("fit_restarts", fit.restarts as f64),

@@ -92,6 +92,8 @@ pub struct FitOutcome {
     pub q_rounds: Vec<f64>,
     /// Atoms that entered in the same-plane completion fit (`completion = "same_plane"`).
     pub completion_atoms: usize,
+    /// Whether the support hit `max_atoms` (the rounds then stop).
+    pub atom_cap_reached: bool,
 }
 
 enum Gram<'a> {
@@ -157,10 +159,12 @@ impl SupportFit<'_> {
             kkt: 0.0,
             q_rounds: Vec::new(),
             completion_atoms: 0,
+            atom_cap_reached: false,
         };
         for _round in 0..self.params.max_rounds {
             out.rounds += 1;
-            let mut new_atoms: Vec<Atom> = Vec::new();
+            // New atoms with the significance |α|/σ of the coefficient that brought them in.
+            let mut new_atoms: Vec<(Atom, f64)> = Vec::new();
             for l in 0..n_lp {
                 self.starlet.analysis_into(
                     r.index_axis(Axis(0), l),
@@ -173,11 +177,11 @@ impl SupportFit<'_> {
                     let mut sig = significant.index_axis_mut(Axis(0), l);
                     let mut sig = sig.index_axis_mut(Axis(0), j);
                     let sig = sig.as_slice_mut().expect("standard layout");
-                    let mut flag = |p: usize| {
+                    let mut flag = |p: usize, snr: f64| {
                         sig[p] = true;
                         let atom = self.dict.lattice_atom(l, j, p / nx, p % nx);
                         if seen.insert(atom) {
-                            new_atoms.push(atom);
+                            new_atoms.push((atom, snr));
                         }
                     };
                     match self.levels {
@@ -185,7 +189,7 @@ impl SupportFit<'_> {
                             let thr = k * a[[l, j]];
                             for (p, &v) in band.iter().enumerate() {
                                 if v.abs() > thr {
-                                    flag(p);
+                                    flag(p, v.abs() / a[[l, j]]);
                                 }
                             }
                         }
@@ -194,7 +198,7 @@ impl SupportFit<'_> {
                             let lv = lv.as_slice().expect("standard layout");
                             for (p, (&v, &s)) in band.iter().zip(lv).enumerate() {
                                 if v.abs() > k * s {
-                                    flag(p);
+                                    flag(p, v.abs() / s);
                                 }
                             }
                         }
@@ -205,6 +209,17 @@ impl SupportFit<'_> {
                 out.support_converged = true;
                 break;
             }
+            // The support cap (`max_atoms`): on data no survey produces (e.g. |γ| of several
+            // everywhere) every coefficient is significant and the fit would grow without
+            // bound; keep the most significant atoms that fit under the cap and stop after
+            // this round.
+            let room = self.params.max_atoms.saturating_sub(atoms.len());
+            if new_atoms.len() > room {
+                new_atoms.sort_by(|a, b| b.1.total_cmp(&a.1));
+                new_atoms.truncate(room);
+                out.atom_cap_reached = true;
+            }
+            let new_atoms: Vec<Atom> = new_atoms.into_iter().map(|(a, _)| a).collect();
             let c_new: Vec<f64> = new_atoms
                 .iter()
                 .map(|a| {
@@ -281,6 +296,9 @@ impl SupportFit<'_> {
                 .and(b)
                 .and(&hd)
                 .for_each(|r, &bv, &h| *r = bv - h);
+            if out.atom_cap_reached {
+                break;
+            }
         }
         let complete = self.params.fit_selection == FitSelection::Significant
             && self.params.completion == Completion::SamePlane

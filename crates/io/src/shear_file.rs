@@ -117,6 +117,16 @@ pub(crate) fn default_code_version(header: &[HeaderCard]) -> Result<Option<Heade
     }
 }
 
+/// `v` as written by `{}` when that is short (0 and 10⁻⁴ ≤ |v| < 10⁶), else in exponent form,
+/// for error messages (a corrupt value of 10³⁰⁰ would otherwise print 300 digits).
+fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// Writes a shear-data file (layout in the [module documentation](self)) atomically: to a
 /// temporary file in the destination directory, renamed onto `path` only when complete.
 ///
@@ -376,7 +386,10 @@ pub fn read_shear_fits(path: &Path) -> Result<ShearFile, IoError> {
     if let Some(((b, y, x), v)) = noise.indexed_iter().find(|(_, v)| v.is_nan() || **v <= 0.0) {
         return Err(IoError::data(
             path,
-            format!("NOISE value {v} in bin {b} at (x={x}, y={y}) must be > 0 (inf = masked)"),
+            format!(
+                "NOISE value {} in bin {b} at (x={x}, y={y}) must be > 0 (inf = masked)",
+                short(*v)
+            ),
         ));
     }
     for (name, g) in [("GAMMA1", &gamma1), ("GAMMA2", &gamma2)] {
@@ -388,7 +401,7 @@ pub fn read_shear_fits(path: &Path) -> Result<ShearFile, IoError> {
                 path,
                 format!(
                     "{name} value {v} in bin {b} at (x={x}, y={y}) is not finite but NOISE there is finite ({})",
-                    noise[[b, y, x]]
+                    short(noise[[b, y, x]])
                 ),
             ));
         }
@@ -941,6 +954,12 @@ mod tests {
         let mut p = parts();
         p.noise[[1, 0, 0]] = f64::NAN;
         assert!(read_err(&p, None, true).starts_with("NOISE value NaN in bin 1 at (x=0, y=0)"));
+        let mut p = parts();
+        p.noise[[0, 0, 1]] = -9.0e150;
+        assert_eq!(
+            read_err(&p, None, true),
+            "NOISE value -9e150 in bin 0 at (x=1, y=0) must be > 0 (inf = masked)"
+        );
     }
 
     #[test]
