@@ -1,5 +1,5 @@
 //! End-to-end tests of `wlmap clumpfind`: CUPID parity of the `--cupid` preset on the golden
-//! label maps of `shared/reference/clumpfind/`, a project-mode run with a catalogue, and the
+//! label maps of `tests/data/clumpfind/`, a project-mode run with a catalogue, and the
 //! error behaviour on bad input (non-zero exit, one-line message naming the option or file, no
 //! output file).
 
@@ -9,7 +9,7 @@ use ndarray::{Array2, Array3, Axis};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
-const REFERENCE_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/reference/clumpfind");
+const REFERENCE_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/clumpfind");
 
 /// A golden case in project orientation `[plane][y][x]`, with its `cases.json` entry.
 struct ReferenceCase {

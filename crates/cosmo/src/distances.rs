@@ -179,12 +179,7 @@ mod tests {
     use super::*;
 
     fn reference() -> serde_json::Value {
-        let text = std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/reference/simulation_values.json"
-        ))
-        .expect("reference file");
-        serde_json::from_str(&text).expect("valid JSON")
+        wlmap_testdata::reference_json("simulation_values.json")
     }
 
     fn paper() -> Distances {

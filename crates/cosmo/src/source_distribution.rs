@@ -149,13 +149,7 @@ mod tests {
     use crate::GaussLegendre;
 
     fn sources() -> serde_json::Value {
-        let text = std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/reference/simulation_values.json"
-        ))
-        .expect("reference file");
-        let v: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
-        v["sources"].clone()
+        wlmap_testdata::reference_json("simulation_values.json")["sources"].clone()
     }
 
     #[test]

@@ -336,12 +336,7 @@ mod tests {
     use crate::table_quadrature::table_integral;
 
     fn reference() -> serde_json::Value {
-        let text = std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/reference/simulation_values.json"
-        ))
-        .expect("reference file");
-        serde_json::from_str(&text).expect("valid JSON")
+        wlmap_testdata::reference_json("simulation_values.json")
     }
 
     #[test]

@@ -1,15 +1,22 @@
 //! Pixel-for-pixel parity with Starlink CUPID's ClumpFind on the golden label maps of
-//! `shared/reference/clumpfind/` (`clumpfind.md`, "Tests this spec implies").
+//! `tests/data/clumpfind/` (`clumpfind.md`, "Tests this spec implies").
 
-use ndarray::{Array2, Array3, Axis};
-use ndarray_npy::read_npy;
+use ndarray::{Array, Array3, Axis, Dimension};
 use serde_json::Value;
+use std::path::{Path, PathBuf};
 use wlmap_detect::{clumpfind_2d, clumpfind_3d, ClumpFindParams, ClumpResult, Variant};
 
-const REFERENCE_DIR: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/reference/clumpfind"
-);
+fn reference_dir() -> PathBuf {
+    wlmap_testdata::clumpfind_dir()
+}
+
+/// A golden `.npy` file with `D` axes (labels are int32, exact in f64).
+fn read_npy<D: Dimension>(path: &Path) -> Array<f64, D> {
+    wlmap_io::read_npy(path)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .into_dimensionality::<D>()
+        .expect("dimensions of the golden file")
+}
 
 /// One golden case in project orientation: `values[p][y][x]` (one plane for 2D), CUPID's
 /// labels in the same orientation, the dimensionality and the case's `cases.json` entry.
@@ -24,7 +31,7 @@ struct ReferenceCase {
 /// so a 2D file maps as v\[y\]\[x\] = npy\[x\]\[y\] and a 3D file as v\[p\]\[y\]\[x\] = npy\[x\]\[y\]\[p\].
 fn read_reference_case(name: &str) -> ReferenceCase {
     let cases: Value = serde_json::from_str(
-        &std::fs::read_to_string(format!("{REFERENCE_DIR}/cases.json")).expect("cases.json"),
+        &std::fs::read_to_string(reference_dir().join("cases.json")).expect("cases.json"),
     )
     .expect("cases.json is JSON");
     let entry = cases["cases"]
@@ -35,18 +42,18 @@ fn read_reference_case(name: &str) -> ReferenceCase {
         .unwrap_or_else(|| panic!("no case {name}"))
         .clone();
     let ndim = entry["shape"].as_array().expect("shape").len();
-    let input = format!("{REFERENCE_DIR}/{name}_input.npy");
-    let labels = format!("{REFERENCE_DIR}/{name}_labels.npy");
+    let input = reference_dir().join(format!("{name}_input.npy"));
+    let labels = reference_dir().join(format!("{name}_labels.npy"));
     let (values, labels) = if ndim == 2 {
-        let v: Array2<f64> = read_npy(&input).expect("input npy");
-        let l: Array2<i32> = read_npy(&labels).expect("labels npy");
+        let v = read_npy::<ndarray::Ix2>(&input);
+        let l = read_npy::<ndarray::Ix2>(&labels).mapv(|v| v as i32);
         (
             v.t().as_standard_layout().to_owned().insert_axis(Axis(0)),
             l.t().as_standard_layout().to_owned().insert_axis(Axis(0)),
         )
     } else {
-        let v: Array3<f64> = read_npy(&input).expect("input npy");
-        let l: Array3<i32> = read_npy(&labels).expect("labels npy");
+        let v = read_npy::<ndarray::Ix3>(&input);
+        let l = read_npy::<ndarray::Ix3>(&labels).mapv(|v| v as i32);
         (
             v.permuted_axes([2, 1, 0]).as_standard_layout().to_owned(),
             l.permuted_axes([2, 1, 0]).as_standard_layout().to_owned(),

@@ -3,15 +3,18 @@
 //! decimals, peaks to the printed digits.
 
 use ndarray::{Array2, Array3, Axis};
-use ndarray_npy::read_npy;
 use wlmap_detect::{
     clumpfind_2d, clumpfind_3d, CentroidWeight, ClumpFindParams, ClumpResult, Levels, Variant,
 };
 
-const REFERENCE_DIR: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/reference/clumpfind"
-);
+/// A golden input of `tests/data/clumpfind/` with `D` axes.
+fn golden_input<D: ndarray::Dimension>(file: &str) -> ndarray::Array<f64, D> {
+    let path = wlmap_testdata::clumpfind_dir().join(file);
+    wlmap_io::read_npy(&path)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .into_dimensionality::<D>()
+        .expect("dimensions of the golden file")
+}
 
 /// v[y][x] = Σ A exp(−[(x − x0)² + (y − y0)²]/(2s²)), 64 × 64.
 fn blobs2d() -> Array2<f64> {
@@ -84,7 +87,7 @@ fn formula_blobs_equal_the_reference_inputs() {
     // The golden inputs are these formulas in CUPID orientation (npy[x][y], npy[x][y][p]);
     // both are evaluated in f64 by the same expression, so we expect agreement to rounding of
     // exp (a few ulp of values ≤ 20).
-    let v2: Array2<f64> = read_npy(format!("{REFERENCE_DIR}/blobs2d_apj_n2_input.npy")).unwrap();
+    let v2: Array2<f64> = golden_input("blobs2d_apj_n2_input.npy");
     let ours = blobs2d();
     let max2 = v2
         .t()
@@ -93,7 +96,7 @@ fn formula_blobs_equal_the_reference_inputs() {
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
     assert!(max2 < 1e-13, "2D blobs differ by {max2}");
-    let v3: Array3<f64> = read_npy(format!("{REFERENCE_DIR}/blobs3d_apj_n3_input.npy")).unwrap();
+    let v3: Array3<f64> = golden_input("blobs3d_apj_n3_input.npy");
     let ours = blobs3d();
     let max3 = v3
         .permuted_axes([2, 1, 0])

@@ -103,12 +103,7 @@ mod tests {
 
     #[test]
     fn concentrations_match_the_reference_table() {
-        let text = std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/reference/simulation_values.json"
-        ))
-        .unwrap();
-        let r: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let r = wlmap_testdata::reference_json("simulation_values.json");
         let c = &r["concentration"];
         let model = ConcentrationModel::default();
         assert_eq!(model.m_star, c["Mstar_h-1Msun"].as_f64().unwrap());

@@ -7,10 +7,10 @@
 use crate::atomic_write::write_atomically;
 use crate::fits_file::{FitsFile, FitsPixel, HduKind};
 use crate::header::{check_user_header, HeaderCard};
+use crate::npy_file::{read_npy, write_npy, NpyElement};
 use crate::shear_file::default_code_version;
 use crate::IoError;
 use ndarray::{Array3, ArrayD, Axis, Ix3};
-use ndarray_npy::{ReadNpyError, ReadNpyExt, WritableElement, WriteNpyExt};
 use std::path::Path;
 
 /// File formats for arrays.
@@ -42,7 +42,7 @@ impl ArrayFormat {
 /// Element types [`write_array`] can write: `f64` maps (FITS BITPIX −64, npy `<f8`), `i32`
 /// labels (BITPIX 32, `<i4`) and `u32` labels (BITPIX 32 with `BZERO = 2147483648`, the FITS
 /// unsigned convention that astropy reads as uint32; npy `<u4`).
-pub trait ArrayElement: FitsPixel + WritableElement {}
+pub trait ArrayElement: FitsPixel + NpyElement {}
 impl ArrayElement for f64 {}
 impl ArrayElement for i32 {}
 impl ArrayElement for u32 {}
@@ -56,7 +56,7 @@ impl ArrayElement for u32 {}
 ///   trailing FITS axes of length 1 (NAXIS4 = 1) are dropped.
 pub fn read_array(path: &Path) -> Result<Array3<f64>, IoError> {
     match ArrayFormat::of_path(path)? {
-        ArrayFormat::Npy => read_npy_f64(path),
+        ArrayFormat::Npy => to_cube(path, read_npy(path)?),
         ArrayFormat::Fits => read_fits_array(path),
     }
 }
@@ -77,75 +77,6 @@ fn to_cube(path: &Path, a: ArrayD<f64>) -> Result<Array3<f64>, IoError> {
         .into_dimensionality::<Ix3>()
         .map_err(|e| IoError::shape(path, e.to_string()))?;
     Ok(a.as_standard_layout().into_owned())
-}
-
-fn read_npy_f64(path: &Path) -> Result<Array3<f64>, IoError> {
-    let bytes = std::fs::read(path).map_err(|e| IoError::io(path, e))?;
-    // ndarray-npy allocates the array the header announces before reading: refuse a header
-    // that announces more elements than the file has bytes (a corrupt or truncated file).
-    if let Some(n) = npy_claimed_len(&bytes) {
-        if n > bytes.len() {
-            return Err(IoError::Npy {
-                path: path.to_path_buf(),
-                message: format!(
-                    "header announces {n} elements but the file has only {} bytes",
-                    bytes.len()
-                ),
-            });
-        }
-    }
-    let npy_err = |e: ReadNpyError| IoError::Npy {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
-    macro_rules! try_type {
-        ($t:ty) => {
-            match ArrayD::<$t>::read_npy(bytes.as_slice()) {
-                Ok(a) => return to_cube(path, a.mapv(|v| v as f64)),
-                Err(ReadNpyError::WrongDescriptor(_)) => {}
-                Err(e) => return Err(npy_err(e)),
-            }
-        };
-    }
-    match ArrayD::<f64>::read_npy(bytes.as_slice()) {
-        Ok(a) => return to_cube(path, a),
-        Err(ReadNpyError::WrongDescriptor(_)) => {}
-        Err(e) => return Err(npy_err(e)),
-    }
-    try_type!(f32);
-    try_type!(i64);
-    try_type!(i32);
-    try_type!(i16);
-    try_type!(u32);
-    try_type!(u16);
-    try_type!(u8);
-    match ArrayD::<bool>::read_npy(bytes.as_slice()) {
-        Ok(a) => to_cube(path, a.mapv(|v| f64::from(u8::from(v)))),
-        Err(e) => Err(IoError::Npy {
-            path: path.to_path_buf(),
-            message: format!(
-                "{e}; supported element types are f64, f32, i64, i32, i16, u32, u16, u8, bool"
-            ),
-        }),
-    }
-}
-
-/// The element count announced by the `'shape': (…)` entry of a `.npy` header, if it can be
-/// found (saturating on overflow).
-fn npy_claimed_len(bytes: &[u8]) -> Option<usize> {
-    let head = &bytes[..bytes.len().min(1 << 16)];
-    let text: String = head.iter().map(|&b| b as char).collect();
-    let after = &text[text.find("'shape'")? + 7..];
-    let open = after.find('(')?;
-    let close = after.find(')')?;
-    let inner = after.get(open + 1..close)?;
-    inner
-        .split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .try_fold(1usize, |acc, d| {
-            d.parse::<usize>().ok().map(|d| acc.saturating_mul(d))
-        })
 }
 
 fn read_fits_array(path: &Path) -> Result<Array3<f64>, IoError> {
@@ -213,15 +144,12 @@ pub fn write_array<T: ArrayElement>(
         ArrayFormat::Npy => write_atomically(path, |tmp| {
             let file = std::fs::File::create(tmp).map_err(|e| IoError::io(path, e))?;
             let mut w = std::io::BufWriter::new(file);
-            let result = if np == 1 {
-                a.index_axis(Axis(0), 0).write_npy(&mut w)
+            let view = if np == 1 {
+                a.index_axis(Axis(0), 0).into_dyn()
             } else {
-                a.write_npy(&mut w)
+                a.view().into_dyn()
             };
-            result.map_err(|e| IoError::Npy {
-                path: path.to_path_buf(),
-                message: e.to_string(),
-            })?;
+            write_npy(&mut w, view).map_err(|e| IoError::io(path, e))?;
             let file = w
                 .into_inner()
                 .map_err(|e| IoError::io(path, e.into_error()))?;
@@ -247,7 +175,7 @@ mod tests {
     use super::*;
     use crate::fits_file::RawCard;
     use crate::header::{raw_value, HeaderValue};
-    use ndarray::{Array2, ShapeBuilder};
+    use ndarray::Array2;
 
     fn cube(np: usize, ny: usize, nx: usize) -> Array3<f64> {
         Array3::from_shape_fn((np, ny, nx), |(p, y, x)| {
@@ -285,7 +213,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let npy = dir.path().join("m.npy");
         write_array(&npy, &cube(1, 4, 5), &[]).unwrap();
-        let a = ArrayD::<f64>::read_npy(std::fs::File::open(&npy).unwrap()).unwrap();
+        let a: ArrayD<f64> = read_npy(&npy).unwrap();
         assert_eq!(a.shape(), &[4, 5]);
         let fits = dir.path().join("m.fits");
         let hdr = [HeaderCard::new("PIXARCM", 1.0, "").unwrap()];
@@ -328,25 +256,34 @@ mod tests {
     fn npy_inputs_of_other_types_and_orders_are_converted() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("f.npy");
+        let save = |a: ndarray::ArrayViewD<'_, f32>| {
+            write_npy(std::fs::File::create(&path).unwrap(), a).unwrap()
+        };
         let f32s = Array2::<f32>::from_shape_fn((3, 2), |(y, x)| (y * 2 + x) as f32 * 0.5);
-        f32s.write_npy(std::fs::File::create(&path).unwrap())
-            .unwrap();
+        save(f32s.view().into_dyn());
         assert_eq!(
             read_array(&path).unwrap(),
             f32s.mapv(f64::from).insert_axis(Axis(0))
         );
         let i32s =
             Array3::<i32>::from_shape_fn((2, 2, 3), |(p, y, x)| (p * 6 + y * 3 + x) as i32 - 4);
-        i32s.write_npy(std::fs::File::create(&path).unwrap())
-            .unwrap();
+        write_npy(
+            std::fs::File::create(&path).unwrap(),
+            i32s.view().into_dyn(),
+        )
+        .unwrap();
         assert_eq!(read_array(&path).unwrap(), i32s.mapv(f64::from));
-        // Fortran order: same logical array.
-        let mut fort = Array2::<f64>::zeros((3, 4).f());
-        for ((y, x), v) in fort.indexed_iter_mut() {
-            *v = (y * 4 + x) as f64;
+        // Fortran order (what numpy writes for a transposed array): same logical array.
+        let header = "{'descr': '<f8', 'fortran_order': True, 'shape': (3, 4), }\n";
+        let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+        bytes.extend_from_slice(&(header.len() as u16).to_le_bytes());
+        bytes.extend_from_slice(header.as_bytes());
+        for x in 0..4 {
+            for y in 0..3 {
+                bytes.extend_from_slice(&((y * 4 + x) as f64).to_le_bytes());
+            }
         }
-        fort.write_npy(std::fs::File::create(&path).unwrap())
-            .unwrap();
+        std::fs::write(&path, bytes).unwrap();
         let back = read_array(&path).unwrap();
         assert_eq!(back[[0, 2, 1]], 9.0);
     }
@@ -357,9 +294,8 @@ mod tests {
         let e = read_array(&dir.path().join("x.txt")).unwrap_err();
         assert!(matches!(e, IoError::UnsupportedFormat { .. }));
         let path = dir.path().join("v.npy");
-        ndarray::Array1::<f64>::zeros(4)
-            .write_npy(std::fs::File::create(&path).unwrap())
-            .unwrap();
+        let v = ndarray::Array1::<f64>::zeros(4).into_dyn();
+        write_npy(std::fs::File::create(&path).unwrap(), v.view()).unwrap();
         let e = read_array(&path).unwrap_err();
         assert!(e.to_string().contains("[4]"), "{e}");
         let missing = dir.path().join("nope.fits");
@@ -374,11 +310,11 @@ mod tests {
         assert!(read_array(&bad_npy).is_err());
         // A header announcing 10^12 elements must be refused before anything is allocated.
         let mut huge = Vec::new();
-        ndarray::Array2::<f64>::zeros((2, 3))
-            .write_npy(&mut huge)
-            .unwrap();
-        let text = String::from_utf8_lossy(&huge).replace("(2, 3)", "(1000000, 1000000)");
-        std::fs::write(&bad_npy, text.as_bytes()).unwrap();
+        let small = ndarray::Array2::<f64>::zeros((2, 3)).into_dyn();
+        write_npy(&mut huge, small.view()).unwrap();
+        let at = huge.windows(6).position(|w| w == b"(2, 3)").unwrap();
+        huge.splice(at..at + 6, b"(1000000, 1000000)".iter().copied());
+        std::fs::write(&bad_npy, &huge).unwrap();
         let e = read_array(&bad_npy).unwrap_err();
         assert!(e.to_string().contains("1000000000000 elements"), "{e}");
     }

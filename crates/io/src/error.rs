@@ -108,7 +108,7 @@ pub enum IoError {
     Npy {
         /// The file concerned.
         path: PathBuf,
-        /// ndarray-npy's message.
+        /// What is wrong (header, element type, size).
         message: String,
     },
     /// A file name whose extension selects no known format.

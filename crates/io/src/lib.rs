@@ -11,7 +11,8 @@
 //! - **Reconstructions** ([`write_reconstruction_fits`], [`read_reconstruction_fits`]): κ or δ in
 //!   the primary HDU, optional `KAPPA_B` and `SUPPORT` (uint8, per scale or union), a `PLANES`
 //!   table, parameters and diagnostics as header keywords. Layout: [`reconstruction_file`].
-//! - **Generic arrays** ([`read_array`], [`write_array`]): `.npy` or FITS images, `[plane][y][x]`.
+//! - **Generic arrays** ([`read_array`], [`write_array`]): `.npy` or FITS images, `[plane][y][x]`;
+//!   the `.npy` format itself ([`read_npy`], [`write_npy`]).
 //! - **Shear catalogues** ([`read_catalog`], [`bin_catalog`], [`CatalogConfig`]): FITS binary
 //!   tables or CSV with configurable columns, units and explicit e1/e2 signs, gnomonic projection
 //!   and weighted binning to per-pixel shear, counts and noise (+inf = masked), tomographic
@@ -69,6 +70,7 @@ mod catalog_config;
 mod error;
 mod fits_file;
 mod header;
+mod npy_file;
 mod photo_z_bins;
 pub mod reconstruction_file;
 pub mod shear_file;
@@ -90,6 +92,7 @@ pub use header::{
     diagnostic_from_value, diagnostic_value, find_card, parameter_cards, prefixed_values,
     HeaderCard, HeaderValue, Provenance,
 };
+pub use npy_file::{parse_npy_header, read_npy, write_npy, NpyDtype, NpyElement, NpyHeader};
 pub use photo_z_bins::{equal_count_edges, estimate_nz, z_bin_index};
 pub use reconstruction_file::{read_reconstruction_fits, write_reconstruction_fits};
 pub use shear_file::{read_shear_fits, write_shear_fits, ShearFile};

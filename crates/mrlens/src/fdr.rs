@@ -166,11 +166,7 @@ mod tests {
     use super::*;
 
     fn reference() -> serde_json::Value {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/reference/reconstruction_2d_values.json"
-        );
-        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+        wlmap_testdata::reference_json("reconstruction_2d_values.json")
     }
 
     #[test]

@@ -348,12 +348,7 @@ mod tests {
     }
 
     fn reference() -> MemRef {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/reference/reconstruction_2d_values.json"
-        );
-        let text = std::fs::read_to_string(path).expect("reference JSON");
-        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let v = wlmap_testdata::reference_json("reconstruction_2d_values.json");
         serde_json::from_value(v["mem"].clone()).unwrap()
     }
 

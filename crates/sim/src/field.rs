@@ -101,12 +101,7 @@ mod tests {
 
     #[test]
     fn built_in_fields_match_the_reference_csv() {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/reference/fields.csv"
-        );
-        let text =
-            std::fs::read_to_string(path).expect("shared/reference/fields.csv beside the checkout");
+        let text = wlmap_testdata::reference_text("fields.csv");
         let rows: Vec<(u32, f64, f64)> = text
             .lines()
             .skip(1)

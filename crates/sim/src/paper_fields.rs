@@ -1,7 +1,7 @@
 //! The 96 cluster fields of Leonard, Lanusse & Starck (2015), built in.
 
 /// `(id, M_vir [h⁻¹ M☉], z_cl)` of the paper's fields, ids 1 … 96 as in the paper's table
-/// (`shared/reference/fields.csv`; a test checks this copy against it).
+/// (`tests/data/reference/fields.csv`; a test checks this copy against it).
 pub const PAPER_FIELDS: [(u32, f64, f64); 96] = [
     (1, 3.000000e+13, 0.05),
     (2, 4.000000e+13, 0.05),

@@ -7,11 +7,7 @@ use wlmap_halo::Concentration;
 use wlmap_sim::{FieldSimulator, FieldSpec, SimConfig, Sources};
 
 fn reference() -> Value {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/reference/simulation_values.json"
-    );
-    serde_json::from_str(&std::fs::read_to_string(path).expect("reference JSON")).unwrap()
+    wlmap_testdata::reference_json("simulation_values.json")
 }
 
 fn single_plane_config(supersample: usize) -> SimConfig {

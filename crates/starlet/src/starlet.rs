@@ -551,11 +551,7 @@ mod tests {
     use rand_pcg::Pcg64;
 
     fn reference() -> serde_json::Value {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/reference/reconstruction_2d_values.json"
-        );
-        serde_json::from_str(&std::fs::read_to_string(path).expect("reference JSON")).unwrap()
+        wlmap_testdata::reference_json("reconstruction_2d_values.json")
     }
 
     fn det32() -> Array2<f64> {

@@ -1,5 +1,5 @@
 //! Published numbers of Leonard, Lanusse & Starck (2015) shown beside ours in reports
-//! (copied from `shared/reference/paper_*.csv`; a test checks the copy).
+//! (copied from `tests/data/reference/paper_*.csv`; a test checks the copy).
 
 /// Which paper column a method corresponds to: (reconstructor name, threshold in σ).
 pub const PAPER_COLUMNS: [(&str, f64); 4] = [
@@ -55,12 +55,7 @@ mod tests {
     use super::*;
 
     fn csv(name: &str) -> Vec<Vec<String>> {
-        let p = format!(
-            "{}/../../../shared/reference/{name}",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        std::fs::read_to_string(p)
-            .expect("shared/reference beside the checkout")
+        wlmap_testdata::reference_text(name)
             .lines()
             .skip(1)
             .filter(|l| !l.trim().is_empty())
