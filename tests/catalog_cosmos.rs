@@ -12,11 +12,7 @@ use std::path::PathBuf;
 use wlmap_io::{bin_catalog, map_value_at, read_catalog, read_numeric_rows, CatalogConfig};
 
 fn data(name: &str) -> PathBuf {
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/data/cosmos/"
-    ))
-    .join(name)
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/data/cosmos")).join(name)
 }
 
 /// (RA, Dec) of the X-ray clusters with M500 > 2×10¹³ M☉ and z < 1 (columns 1, 2, 6, 7 of
@@ -45,7 +41,7 @@ fn snr_at_clusters(e1_sign: i64, e2_sign: i64) -> Snr {
         source_z: Some(1.0),
         ..CatalogConfig::default()
     };
-    let cat = read_catalog(&data("cosmos_shapes.fits"), &cfg).unwrap();
+    let cat = read_catalog(&data("cosmos_shapes.fits.gz"), &cfg).unwrap();
     let binned = bin_catalog(&cat, &cfg).unwrap();
     let table = wlmap_study::registry::table_from_assignments(&[
         "name=ks".to_string(),

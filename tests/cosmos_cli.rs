@@ -1,5 +1,4 @@
-//! End-to-end test of `wlmap cosmos` on the real COSMOS data (`shared/data/cosmos`, beside the
-//! checkout) with 2 rotated-noise realisations: every output is written and sane (tables with
+//! End-to-end test of `wlmap cosmos` on the real COSMOS data (`data/cosmos` of the repository) with 2 rotated-noise realisations: every output is written and sane (tables with
 //! their headers and rows, FITS maps with the TAN WCS, the sign test in the summary), and bad
 //! input fails with a one-line message and no output.
 
@@ -8,10 +7,7 @@ use common::*;
 use std::path::PathBuf;
 
 fn cosmos_data() -> PathBuf {
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/data/cosmos"
-    ))
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/data/cosmos"))
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! The tomographic catalogue path on the GLIMPSE example catalogue
-//! (`shared/data/glimpse_example/cat_3_0.fits`): equal-count photo-z bins with their own n(z),
+//! (`data/glimpse_example/cat_3_0.fits`): equal-count photo-z bins with their own n(z),
 //! and the orientation of the catalogue's shear tested on its noiseless columns (pure E mode
 //! only in the right frame).
 
@@ -10,7 +10,7 @@ use wlmap_io::{bin_catalog, read_catalog, CatalogConfig, Orientation};
 fn catalogue() -> PathBuf {
     PathBuf::from(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../shared/data/glimpse_example/cat_3_0.fits"
+        "/data/glimpse_example/cat_3_0.fits"
     ))
 }
 

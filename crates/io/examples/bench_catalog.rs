@@ -20,7 +20,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(std::path::PathBuf::from)
         .unwrap_or_else(|| {
             std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("../../../shared/data/cosmos/cosmos_shapes.fits")
+                .join("../../data/cosmos/cosmos_shapes.fits.gz")
         });
     for pixel in [1.0, 0.5] {
         let cfg = CatalogConfig {

@@ -6,8 +6,11 @@ use crate::{Result, SurveyError};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// The shape catalogue inside [`CosmosConfig::data_dir`] (Schrabback et al. 2010, A&A 516, A63).
-pub const COSMOS_CATALOGUE: &str = "cosmos_shapes.fits";
+/// The shape catalogue inside [`CosmosConfig::data_dir`] (Schrabback et al. 2010, A&A 516, A63),
+/// gzip-compressed as the repository ships it (`data/cosmos/README.md`).
+pub const COSMOS_CATALOGUE: &str = "cosmos_shapes.fits.gz";
+/// The same catalogue uncompressed; used when [`COSMOS_CATALOGUE`] is not in the directory.
+pub const COSMOS_CATALOGUE_UNCOMPRESSED: &str = "cosmos_shapes.fits";
 /// The X-ray group table inside [`CosmosConfig::data_dir`] (Finoguenov et al. 2007).
 pub const XRAY_TABLE: &str = "xray_clusters.txt";
 
@@ -16,9 +19,10 @@ pub const XRAY_TABLE: &str = "xray_clusters.txt";
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CosmosConfig {
-    /// Directory holding `cosmos_shapes.fits` and `xray_clusters.txt`.
-    /// Default `../shared/data/cosmos` (relative to the current directory: the data folder
-    /// beside a checkout, run from the repository root).
+    /// Directory holding `cosmos_shapes.fits.gz` (or `cosmos_shapes.fits`) and
+    /// `xray_clusters.txt`. Default `data/cosmos` (relative to the current directory: the data
+    /// folder of the repository, run from its root; `wlmap cosmos` also finds it from elsewhere,
+    /// [`crate::find_example_data`]).
     pub data_dir: PathBuf,
     /// Output directory (created if missing). Default `results/cosmos`.
     pub out_dir: PathBuf,
@@ -51,7 +55,7 @@ pub struct CosmosConfig {
 impl Default for CosmosConfig {
     fn default() -> Self {
         CosmosConfig {
-            data_dir: PathBuf::from("../shared/data/cosmos"),
+            data_dir: PathBuf::from(crate::COSMOS_DATA_DIR),
             out_dir: PathBuf::from("results/cosmos"),
             realisations: 100,
             master_seed: 2024,
@@ -114,9 +118,16 @@ impl CosmosConfig {
         Ok(())
     }
 
-    /// The shape catalogue: `data_dir/cosmos_shapes.fits`.
+    /// The shape catalogue: `data_dir/cosmos_shapes.fits.gz`, or `data_dir/cosmos_shapes.fits`
+    /// if only that exists.
     pub fn catalogue_path(&self) -> PathBuf {
-        self.data_dir.join(COSMOS_CATALOGUE)
+        let compressed = self.data_dir.join(COSMOS_CATALOGUE);
+        let plain = self.data_dir.join(COSMOS_CATALOGUE_UNCOMPRESSED);
+        if !compressed.exists() && plain.exists() {
+            plain
+        } else {
+            compressed
+        }
     }
 
     /// The X-ray group table: `data_dir/xray_clusters.txt`.
@@ -132,7 +143,9 @@ impl CosmosConfig {
         if !self.data_dir.is_dir() {
             return Err(SurveyError::MissingDataDir {
                 path: self.data_dir.clone(),
-                expected: format!("{COSMOS_CATALOGUE} and {XRAY_TABLE}"),
+                expected: format!(
+                    "{COSMOS_CATALOGUE} (or {COSMOS_CATALOGUE_UNCOMPRESSED}) and {XRAY_TABLE}"
+                ),
             });
         }
         for (p, what) in [
@@ -241,7 +254,7 @@ mod tests {
         let e = c.check_inputs().unwrap_err().to_string();
         assert_eq!(
             e,
-            "data directory /no/such/cosmos does not exist (it must hold cosmos_shapes.fits and xray_clusters.txt)"
+            "data directory /no/such/cosmos does not exist (it must hold cosmos_shapes.fits.gz (or cosmos_shapes.fits) and xray_clusters.txt)"
         );
     }
 

@@ -27,8 +27,9 @@ use wlmap_io::{bin_catalog, read_catalog, BinnedCatalog, CatalogConfig, HeaderCa
 #[serde(deny_unknown_fields, default)]
 pub struct GlimpseExampleConfig {
     /// The catalogue (FITS table with `ra_gal`, `dec_gal` in arcmin, `e1n_gal`, `e2n_gal`,
-    /// `e1_gal`, `e2_gal`, `z_phot`, `z_sig`, `z`). Default
-    /// `../shared/data/glimpse_example/cat_3_0.fits` (relative to the current directory).
+    /// `e1_gal`, `e2_gal`, `z_phot`, `z_sig`, `z`). Default `data/glimpse_example/cat_3_0.fits`
+    /// (relative to the current directory; `wlmap glimpse-example` also finds it from
+    /// elsewhere, [`crate::find_example_data`]).
     pub catalog: PathBuf,
     /// Output directory (created if missing). Default `results/glimpse_example`.
     pub out_dir: PathBuf,
@@ -45,7 +46,7 @@ pub struct GlimpseExampleConfig {
 impl Default for GlimpseExampleConfig {
     fn default() -> Self {
         GlimpseExampleConfig {
-            catalog: PathBuf::from("../shared/data/glimpse_example/cat_3_0.fits"),
+            catalog: PathBuf::from(crate::GLIMPSE_EXAMPLE_CATALOGUE),
             out_dir: PathBuf::from("results/glimpse_example"),
             bins: 5,
             pixel_arcmin: 0.5,

@@ -25,7 +25,7 @@
 //! use wlmap_survey::{run_cosmos, CosmosConfig};
 //!
 //! let cfg = CosmosConfig {
-//!     data_dir: "../shared/data/cosmos".into(),
+//!     data_dir: "data/cosmos".into(),
 //!     out_dir: "results/cosmos".into(),
 //!     realisations: 20,
 //!     ..CosmosConfig::default()
@@ -38,6 +38,7 @@
 mod cosmos;
 mod cosmos_config;
 mod error;
+mod example_data;
 mod glimpse_example;
 mod method_setup;
 pub mod sign_test;
@@ -49,8 +50,13 @@ mod xray_groups;
 pub mod xray_matches;
 
 pub use cosmos::{cosmos_catalog_config, run_cosmos, CosmosReport, MethodSummary};
-pub use cosmos_config::{CosmosConfig, COSMOS_CATALOGUE, XRAY_TABLE};
+pub use cosmos_config::{
+    CosmosConfig, COSMOS_CATALOGUE, COSMOS_CATALOGUE_UNCOMPRESSED, XRAY_TABLE,
+};
 pub use error::{Result, SurveyError};
+pub use example_data::{
+    example_data_candidates, find_example_data, COSMOS_DATA_DIR, GLIMPSE_EXAMPLE_CATALOGUE,
+};
 pub use glimpse_example::{
     glimpse_catalog_config, run_glimpse_example, GlimpseExampleConfig, GlimpseExampleReport,
 };

@@ -89,12 +89,12 @@ impl SyntheticField {
         .unwrap();
     }
 
-    /// A COSMOS-like data directory: this catalogue as `cosmos_shapes.fits` and an X-ray table
+    /// A COSMOS-like data directory: this catalogue as `cosmos_shapes.fits` (uncompressed) and an X-ray table
     /// with a massive group on the halo (ID 1), a low-mass one 8′ north (ID 2) and a massive
     /// one 1° away, outside the field (ID 3).
     pub fn write_cosmos_data_dir(&self, data: &Path) {
         std::fs::create_dir_all(data).unwrap();
-        std::fs::copy(&self.path, data.join(crate::COSMOS_CATALOGUE)).unwrap();
+        std::fs::copy(&self.path, data.join(crate::COSMOS_CATALOGUE_UNCOMPRESSED)).unwrap();
         let (ra, dec) = self.centre_deg;
         let table = format!(
             "# ID RA Dec r500 flux err z M500\n\
