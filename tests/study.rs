@@ -117,6 +117,49 @@ fn results_do_not_depend_on_threads_shards_or_interruptions() {
 }
 
 #[test]
+fn quiet_prints_no_progress_and_batch_log_lines_give_the_time_left() {
+    let d = tempfile::tempdir().unwrap();
+    let cfg = write(d.path(), "tiny.toml", &tiny_study_toml(2, 1));
+    let quiet = d.path().join("quiet");
+    let o = run(&[
+        "study",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        quiet.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Only the closing summary, no progress line.
+    let err = stderr(&o);
+    assert!(!err.contains("[wlmap study]"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("4 task(s) computed"), "{err}");
+    // Not quiet, stderr not a terminal (a batch log): plain lines with the time left.
+    let log = d.path().join("log");
+    let o = run(&[
+        "study",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        log.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| l.starts_with("[wlmap study]"))
+        .collect();
+    assert!(!lines.is_empty(), "{err}");
+    assert!(lines.iter().all(|l| l.contains(" remaining")), "{err}");
+    let last = lines.last().unwrap();
+    assert!(
+        last.contains("4/4 tasks (100%)") && last.contains("about 0 s remaining"),
+        "{err}"
+    );
+}
+
+#[test]
 fn merge_refuses_incomplete_or_foreign_results() {
     let d = tempfile::tempdir().unwrap();
     let cfg = write(d.path(), "tiny.toml", &tiny_study_toml(4, 2));

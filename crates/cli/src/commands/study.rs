@@ -61,11 +61,14 @@ fn parse_shard(s: &str) -> Result<(usize, usize)> {
     Ok((i, n))
 }
 
-/// Progress on stderr: a bar on a terminal, periodic plain lines otherwise (batch logs).
+/// Progress on stderr: nothing with `--quiet`; a bar on a terminal; otherwise (a batch log)
+/// a plain line at most every 10 s and at the end, with the time left.
 struct CliProgress {
+    quiet: bool,
     bar: Option<ProgressBar>,
     start: Instant,
-    last_line: Mutex<Instant>,
+    /// When the last plain line was printed, and the tasks computed (not skipped) so far.
+    lines: Mutex<(Instant, usize)>,
 }
 
 impl CliProgress {
@@ -82,29 +85,69 @@ impl CliProgress {
             b
         });
         CliProgress {
+            quiet,
             bar,
             start: Instant::now(),
-            last_line: Mutex::new(Instant::now() - std::time::Duration::from_secs(3600)),
+            lines: Mutex::new((Instant::now() - std::time::Duration::from_secs(3600), 0)),
         }
     }
 }
 
+/// Seconds left for `remaining` tasks at the pace of the `computed` ones so far (tasks
+/// skipped on a resumed run cost nothing and do not count); `None` before the first.
+fn remaining_seconds(elapsed: f64, computed: usize, remaining: usize) -> Option<f64> {
+    (computed > 0).then(|| elapsed / computed as f64 * remaining as f64)
+}
+
+/// A duration for a log line: `42 s`, `17 min`, `3.2 h`.
+fn human_duration(seconds: f64) -> String {
+    if seconds < 120.0 {
+        format!("{seconds:.0} s")
+    } else if seconds < 7200.0 {
+        format!("{:.0} min", seconds / 60.0)
+    } else {
+        format!("{:.1} h", seconds / 3600.0)
+    }
+}
+
+/// One progress line of a batch log.
+fn progress_line(
+    done: usize,
+    total: usize,
+    elapsed: f64,
+    computed: usize,
+    resuming: bool,
+) -> String {
+    let left = match remaining_seconds(elapsed, computed, total.saturating_sub(done)) {
+        Some(t) => format!("about {} remaining", human_duration(t)),
+        None => "remaining time unknown".into(),
+    };
+    format!(
+        "[wlmap study] {done}/{total} tasks ({:.0}%), {} elapsed, {left}{}",
+        100.0 * done as f64 / total.max(1) as f64,
+        human_duration(elapsed),
+        if resuming { ", resuming" } else { "" }
+    )
+}
+
 impl Progress for CliProgress {
     fn task_finished(&self, task: &TaskId, done: usize, total: usize, skipped: bool) {
+        if self.quiet {
+            return;
+        }
         if let Some(b) = &self.bar {
             b.set_position(done as u64);
             b.set_message(format!("field {} block {}", task.field_id, task.block));
             return;
         }
-        let mut last = self.last_line.lock().expect("progress lock");
-        if done == total || last.elapsed().as_secs_f64() >= 10.0 {
-            *last = Instant::now();
-            let el = self.start.elapsed().as_secs_f64();
-            eprintln!(
-                "[wlmap study] {done}/{total} tasks ({:.0}%), {el:.0} s elapsed{}",
-                100.0 * done as f64 / total.max(1) as f64,
-                if skipped { ", resuming" } else { "" }
-            );
+        let mut lines = self.lines.lock().expect("progress lock");
+        if !skipped {
+            lines.1 += 1;
+        }
+        if done == total || lines.0.elapsed().as_secs_f64() >= 10.0 {
+            lines.0 = Instant::now();
+            let elapsed = self.start.elapsed().as_secs_f64();
+            eprintln!("{}", progress_line(done, total, elapsed, lines.1, skipped));
         }
     }
 }
@@ -211,4 +254,24 @@ pub fn run_report(a: ReportArgs) -> Result<()> {
         out.join("report.md").display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn remaining_time_follows_the_pace_of_computed_tasks() {
+        assert_eq!(remaining_seconds(30.0, 3, 6), Some(60.0));
+        assert_eq!(remaining_seconds(5.0, 0, 6), None);
+        assert_eq!(remaining_seconds(30.0, 3, 0), Some(0.0));
+        let line = progress_line(3, 9, 30.0, 3, false);
+        assert_eq!(
+            line,
+            "[wlmap study] 3/9 tasks (33%), 30 s elapsed, about 60 s remaining"
+        );
+        assert!(progress_line(5, 9, 1.0, 0, true).ends_with("remaining time unknown, resuming"));
+        assert_eq!(human_duration(600.0), "10 min");
+        assert_eq!(human_duration(9000.0), "2.5 h");
+    }
 }
