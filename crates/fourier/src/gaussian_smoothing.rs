@@ -35,8 +35,11 @@ pub fn kernel_radius(sigma_pix: f64) -> usize {
 }
 
 /// The normalised 1D kernel `k(t) ∝ exp(−t²/2σ²)`, `|t| ≤ r = floor(4σ + 0.5)`, `Σ_t k(t) = 1`
-/// (index `t + r`).
+/// (index `t + r`). σ = 0 gives the single tap `[1]` (the σ → 0 limit: no smoothing).
 pub fn gaussian_kernel_1d(sigma_pix: f64) -> Vec<f64> {
+    if sigma_pix == 0.0 {
+        return vec![1.0];
+    }
     let r = kernel_radius(sigma_pix) as isize;
     let mut k: Vec<f64> = (-r..=r)
         .map(|t| (-0.5 * (t * t) as f64 / (sigma_pix * sigma_pix)).exp())
@@ -110,13 +113,14 @@ pub struct SmoothingWorkspace {
 }
 
 impl GaussianSmoother {
-    /// A plan for `[ny][nx]` maps (note the order, y first) with `sigma_pix > 0` (pixels).
+    /// A plan for `[ny][nx]` maps (note the order, y first) with `sigma_pix ≥ 0` (pixels);
+    /// σ = 0 is the identity (no smoothing, noise factor 1).
     pub fn new(ny: usize, nx: usize, sigma_pix: f64, border: SmoothBorder) -> Result<Self> {
-        if !(sigma_pix.is_finite() && sigma_pix > 0.0) {
+        if !(sigma_pix.is_finite() && sigma_pix >= 0.0) {
             return Err(Error::param(
                 "sigma",
                 sigma_pix,
-                "Gaussian smoothing scale must be finite and > 0 (pixels)",
+                "Gaussian smoothing scale must be finite and ≥ 0 (pixels; 0 = no smoothing)",
             ));
         }
         if ny == 0 || nx == 0 {
@@ -330,9 +334,21 @@ mod tests {
     }
 
     #[test]
+    fn zero_sigma_is_the_identity_for_both_borders() {
+        let map = Array2::from_shape_fn((5, 7), |(y, x)| (y * 7 + x) as f64 * 0.3 - 4.0);
+        for border in [SmoothBorder::Periodic, SmoothBorder::Symmetric] {
+            let s = GaussianSmoother::new(5, 7, 0.0, border).unwrap();
+            assert_eq!(s.kernel(), &[1.0]);
+            assert_eq!(s.noise_factor(), 1.0);
+            assert_eq!(s.apply(map.view()).unwrap(), map);
+        }
+    }
+
+    #[test]
     fn invalid_sigma_and_shapes_are_errors() {
-        assert!(GaussianSmoother::new(8, 8, 0.0, SmoothBorder::Periodic).is_err());
+        assert!(GaussianSmoother::new(8, 8, -0.5, SmoothBorder::Periodic).is_err());
         assert!(GaussianSmoother::new(8, 8, f64::NAN, SmoothBorder::Periodic).is_err());
+        assert!(GaussianSmoother::new(8, 8, f64::INFINITY, SmoothBorder::Periodic).is_err());
         let s = GaussianSmoother::new(8, 8, 1.0, SmoothBorder::Periodic).unwrap();
         assert!(s.apply(Array2::zeros((8, 9)).view()).is_err());
     }

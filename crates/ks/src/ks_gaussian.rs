@@ -122,15 +122,16 @@ impl Documented for KsGaussian {
                 name: "smoothing_arcmin",
                 default: "2.0".into(),
                 unit: "arcmin",
-                help: "Gaussian σ of the smoothing kernel exp(-r²/2σ²), > 0 and ≤ the map size; \
-                       default 2′ (2 pixels of the paper grid) unless fwhm_arcmin is given",
+                help: "Gaussian σ of the smoothing kernel exp(-r²/2σ²), ≥ 0 and ≤ the map size \
+                       (0 = plain Kaiser–Squires, no smoothing); default 2′ (2 pixels of the \
+                       paper grid) unless fwhm_arcmin is given",
             },
             ParamDoc {
                 name: "fwhm_arcmin",
                 default: "none".into(),
                 unit: "arcmin",
                 help:
-                    "alternative to smoothing_arcmin: FWHM of the kernel (σ = FWHM/2.35482), > 0; \
+                    "alternative to smoothing_arcmin: FWHM of the kernel (σ = FWHM/2.35482), ≥ 0; \
                        giving both is an error",
             },
             ParamDoc {
@@ -224,7 +225,7 @@ mod tests {
     #[test]
     fn new_rejects_invalid_parameters() {
         assert!(KsGaussian::new(KsParams {
-            smoothing_arcmin: Some(0.0),
+            smoothing_arcmin: Some(-1.0),
             ..KsParams::default()
         })
         .is_err());

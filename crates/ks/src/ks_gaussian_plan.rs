@@ -364,6 +364,57 @@ mod tests {
         }
     }
 
+    #[test]
+    fn zero_smoothing_is_plain_kaiser_squires() {
+        // smoothing_arcmin = 0 (or fwhm_arcmin = 0): the unsmoothed KS maps (lenspack's ks93
+        // with nyquist = "zero_p2"), and the noise of the plain inversion, σ sqrt(1 − 1/N)
+        // for the unitary policy (κ_E of circular white noise is white without the k = 0 mode).
+        let (ny, nx) = (32, 32);
+        let mut rng = Pcg64::seed_from_u64(14);
+        let data = noise_maps(&mut rng, ny, nx, 0.3);
+        for params in [
+            KsParams {
+                smoothing_arcmin: Some(0.0),
+                ..KsParams::default()
+            },
+            KsParams {
+                fwhm_arcmin: Some(0.0),
+                nyquist: NyquistPolicy::ZeroP2,
+                ..KsParams::default()
+            },
+            KsParams {
+                smoothing_arcmin: Some(0.0),
+                border: SmoothBorder::Symmetric,
+                ..KsParams::default()
+            },
+        ] {
+            let p = plan(params.clone(), Grid::new(nx, ny, 1.0).unwrap());
+            let rec = p.reconstruct(&data).unwrap();
+            let ks = KaiserSquires::new(ny, nx, params.nyquist).unwrap();
+            let (ke, kb) = ks
+                .shear_to_kappa(
+                    data.gamma1.index_axis(Axis(0), 0),
+                    data.gamma2.index_axis(Axis(0), 0),
+                )
+                .unwrap();
+            let got_b = rec.kappa_b.as_ref().unwrap().index_axis(Axis(0), 0);
+            for (a, b) in rec
+                .map
+                .index_axis(Axis(0), 0)
+                .iter()
+                .zip(ke.iter())
+                .chain(got_b.iter().zip(kb.iter()))
+            {
+                assert!((a - b).abs() <= 1e-15, "{params:?}: {a} vs {b}");
+            }
+            if params.nyquist == NyquistPolicy::Complex {
+                let sigma = rec.noise_sigma.as_ref().unwrap()[0];
+                let want = 0.3 * (1.0 - 1.0 / (nx * ny) as f64).sqrt();
+                assert!((sigma / want - 1.0).abs() < 1e-14, "{sigma} vs {want}");
+            }
+        }
+    }
+
     /// Mean over realisations of a per-realisation variance estimate, and its standard error
     /// from the scatter between realisations (realisations are independent; pixels are not).
     fn mc_variance(

@@ -13,14 +13,16 @@ pub const DEFAULT_SMOOTHING_ARCMIN: f64 = 2.0;
 /// The smoothing scale is given either as the Gaussian σ (`smoothing_arcmin`) or as its FWHM
 /// (`fwhm_arcmin`, σ = FWHM/2.35482), never both; with neither, σ = 2′
 /// ([`DEFAULT_SMOOTHING_ARCMIN`]). It is converted to pixels with the survey grid's pixel size
-/// at plan time (σ_pix = σ_arcmin/θ_pix).
+/// at plan time (σ_pix = σ_arcmin/θ_pix). A scale of 0 means no smoothing: plain
+/// Kaiser–Squires, as lenspack's `ks93` (with `nyquist = "zero_p2"` for lenspack's Nyquist
+/// treatment).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct KsParams {
-    /// Gaussian σ of the smoothing kernel exp(−r²/2σ²), arcmin (> 0). Default: 2′ if
-    /// `fwhm_arcmin` is not given either.
+    /// Gaussian σ of the smoothing kernel exp(−r²/2σ²), arcmin (≥ 0; 0 = plain KS). Default:
+    /// 2′ if `fwhm_arcmin` is not given either.
     pub smoothing_arcmin: Option<f64>,
-    /// Alternative to `smoothing_arcmin`: the kernel's FWHM in arcmin (> 0).
+    /// Alternative to `smoothing_arcmin`: the kernel's FWHM in arcmin (≥ 0; 0 = plain KS).
     pub fwhm_arcmin: Option<f64>,
     /// Nyquist policy of the KS inversion: `"complex"` (default, unitary) or `"zero_p2"`
     /// (lenspack/Sparse2D compatibility).
@@ -50,7 +52,7 @@ impl Default for KsParams {
 }
 
 impl KsParams {
-    /// Checks every key: σ or FWHM finite and > 0, not both, padding sizes ≥ 1 (that the
+    /// Checks every key: σ or FWHM finite and ≥ 0, not both, padding sizes ≥ 1 (that the
     /// padding is at least the map shape is checked at plan time, when the grid is known).
     pub fn validate(&self) -> Result<()> {
         if let (Some(_), Some(f)) = (self.smoothing_arcmin, self.fwhm_arcmin) {
@@ -61,20 +63,20 @@ impl KsParams {
             ));
         }
         if let Some(s) = self.smoothing_arcmin {
-            if !(s.is_finite() && s > 0.0) {
+            if !(s.is_finite() && s >= 0.0) {
                 return Err(Error::param(
                     "smoothing_arcmin",
                     s,
-                    "Gaussian σ must be finite and > 0 (arcmin)",
+                    "Gaussian σ must be finite and ≥ 0 (arcmin; 0 = plain Kaiser–Squires)",
                 ));
             }
         }
         if let Some(f) = self.fwhm_arcmin {
-            if !(f.is_finite() && f > 0.0) {
+            if !(f.is_finite() && f >= 0.0) {
                 return Err(Error::param(
                     "fwhm_arcmin",
                     f,
-                    "FWHM must be finite and > 0 (arcmin)",
+                    "FWHM must be finite and ≥ 0 (arcmin; 0 = plain Kaiser–Squires)",
                 ));
             }
         }
@@ -168,7 +170,7 @@ mod tests {
         for (p, key) in [
             (
                 KsParams {
-                    smoothing_arcmin: Some(0.0),
+                    smoothing_arcmin: Some(f64::INFINITY),
                     ..KsParams::default()
                 },
                 "smoothing_arcmin",
@@ -189,7 +191,7 @@ mod tests {
             ),
             (
                 KsParams {
-                    fwhm_arcmin: Some(0.0),
+                    fwhm_arcmin: Some(-2.0),
                     ..KsParams::default()
                 },
                 "fwhm_arcmin",
