@@ -3,22 +3,12 @@
 //! evaluated with the FITS-standard formulas (Calabretta & Greisen 2002), puts pixel (0, 0)
 //! at the position of the galaxy binned there; bad input gives a one-line error and no file.
 
+mod common;
+use common::{assert_no_repeated_clause, run, stderr};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn wlmap() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wlmap"))
-}
-
-fn run(args: &[&str]) -> Output {
-    wlmap().args(args).output().expect("wlmap runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
-
-/// Failure with one `error:` line that mentions every needle.
+/// Failure with one `error:` line that mentions every needle and says nothing twice.
 fn assert_fails_with(o: &Output, needles: &[&str]) {
     assert!(!o.status.success(), "expected failure: {}", stderr(o));
     let e = stderr(o);
@@ -30,6 +20,7 @@ fn assert_fails_with(o: &Output, needles: &[&str]) {
     for n in needles {
         assert!(e.contains(n), "message {e:?} does not mention {n:?}");
     }
+    assert_no_repeated_clause(&e);
 }
 
 /// The cards of the header of the HDU whose `EXTNAME` is `extname` (`None`: primary), parsed
@@ -365,6 +356,20 @@ fn bad_input_gives_one_clear_error_and_no_output() {
             ]
             .concat(),
             vec!["/nonexistent/cat.fits"],
+        ),
+        // No redshift column and no source_z / source_smail: said once.
+        (
+            [
+                &["catalog", "bin", "--catalog", g][..],
+                &SIGNS,
+                &["--out", o_str],
+            ]
+            .concat(),
+            vec![
+                "source_z",
+                "no redshift column",
+                "give source_z or source_smail",
+            ],
         ),
         // An unknown key is named.
         (

@@ -35,6 +35,19 @@ pub fn assert_fails_with(o: &Output, needles: &[&str]) {
     for n in needles {
         assert!(e.contains(n), "message {e:?} does not mention {n:?}");
     }
+    assert_no_repeated_clause(&e);
+}
+
+/// Asserts that no clause of a one-line error (the parts between `: `) says the same thing
+/// twice, as an error chain does when a message also prints its cause.
+pub fn assert_no_repeated_clause(message: &str) {
+    let clauses: Vec<&str> = message.trim().split(": ").collect();
+    for (i, a) in clauses.iter().enumerate() {
+        assert!(
+            !clauses[i + 1..].contains(a),
+            "the error repeats {a:?}: {message}"
+        );
+    }
 }
 
 /// Files in a directory (names), sorted.

@@ -64,12 +64,29 @@ pub fn main() -> ExitCode {
     }
 }
 
-/// The error chain on one line: `outer: cause: root cause`.
+/// The error chain on one line, `outer: cause: root cause`, saying each thing once: a cause
+/// whose text the message already holds is left out (library errors print their cause, and
+/// the chain lists it again), and a cause that starts with what the message ends with (the
+/// file a context names, then the file error) continues the message instead of repeating it.
 fn format_error(e: &anyhow::Error) -> String {
-    e.chain()
-        .map(|c| c.to_string())
-        .collect::<Vec<_>>()
-        .join(": ")
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        let rest = (1..=text.len())
+            .rev()
+            .filter(|&n| text.is_char_boundary(n))
+            .map(|n| &text[..n])
+            .find(|head| out.ends_with(head) && text[head.len()..].starts_with(": "))
+            .map_or(text.as_str(), |head| &text[head.len() + 2..]);
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(rest);
+    }
+    out
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
@@ -85,5 +102,49 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Catalog(a) => commands::catalog::run(a),
         Command::Cosmos(a) => commands::cosmos::run(a),
         Command::GlimpseExample(a) => commands::glimpse_example::run(a),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::format_error;
+    use anyhow::Context;
+
+    #[test]
+    fn an_error_chain_says_each_thing_once() {
+        // A library error that prints its cause (thiserror `{source}`) under a context that
+        // names the same file: the cause and the file each appear once.
+        #[derive(Debug)]
+        struct FileError {
+            path: String,
+            source: std::io::Error,
+        }
+        impl std::fmt::Display for FileError {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(f, "{}: {}", self.path, self.source)
+            }
+        }
+        impl std::error::Error for FileError {
+            fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+                Some(&self.source)
+            }
+        }
+        let inner = FileError {
+            path: "/tmp/cat.csv".into(),
+            source: std::io::Error::other("no redshift column"),
+        };
+        let e = Err::<(), _>(inner)
+            .context("binning /tmp/cat.csv")
+            .unwrap_err();
+        assert_eq!(format_error(&e), "binning /tmp/cat.csv: no redshift column");
+        // Distinct causes are all kept, in order.
+        let e = Err::<(), _>(std::io::Error::other("disk full"))
+            .context("writing out.fits")
+            .context("wlmap simulate")
+            .unwrap_err();
+        assert_eq!(
+            format_error(&e),
+            "wlmap simulate: writing out.fits: disk full"
+        );
     }
 }
