@@ -494,7 +494,12 @@ fn catalogue_to_map_to_peaks_keeps_the_sky_through_the_cli() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&peaks).unwrap();
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
-    assert_eq!(lines.next(), Some("id,x,y,plane,z,peak,npix,sum,ra,dec"));
+    assert_eq!(
+        lines.next(),
+        Some(
+            "id,x,y,plane,z,peak_x,peak_y,peak_plane,peak_z,peak,npix,sum,ra,dec,peak_ra,peak_dec"
+        )
+    );
     let rows: Vec<Vec<f64>> = lines
         .map(|l| {
             l.split(',')
@@ -503,14 +508,24 @@ fn catalogue_to_map_to_peaks_keeps_the_sky_through_the_cli() {
         })
         .collect();
     // The blob is found where it is (the Gaussian smoothing keeps its centre), and its sky
-    // position is the WCS of its centroid, to the 1e-7° printed precision.
+    // positions are the WCS of its centroid and of its peak pixel, to the 1e-7° printed
+    // precision.
     let blob = rows
         .iter()
         .find(|r| (r[1] - 20.0).abs() < 1.0 && (r[2] - 12.0).abs() < 1.0)
         .unwrap_or_else(|| panic!("no detection at the blob: {text}"));
     let (ra_b, dec_b) = wcs.pixel_to_world(blob[1], blob[2]);
     assert!(
-        (blob[8] - ra_b).abs() < 1e-7 && (blob[9] - dec_b).abs() < 1e-7,
+        (blob[12] - ra_b).abs() < 1e-7 && (blob[13] - dec_b).abs() < 1e-7,
+        "{blob:?}"
+    );
+    assert!(
+        (blob[5] - 20.0).abs() <= 1.0 && (blob[6] - 12.0).abs() <= 1.0,
+        "{blob:?}"
+    );
+    let (ra_p, dec_p) = wcs.pixel_to_world(blob[5], blob[6]);
+    assert!(
+        (blob[14] - ra_p).abs() < 1e-7 && (blob[15] - dec_p).abs() < 1e-7,
         "{blob:?}"
     );
 }

@@ -67,15 +67,16 @@ fn simulate_reconstruct_detect_pipeline_finds_the_cluster() {
         .lines()
         .filter(|l| !l.starts_with('#') && !l.starts_with("id,"))
         .collect();
+    // Centroid (columns 1, 2) and peak pixel (columns 5, 6) both at the cluster.
     assert!(
         rows.iter().any(|r| {
             let c: Vec<f64> = r
                 .split(',')
-                .skip(1)
-                .take(2)
-                .map(|v| v.parse().unwrap())
+                .map(|v| v.parse().unwrap_or(f64::NAN))
                 .collect();
-            (30.0..=34.0).contains(&c[0]) && (30.0..=34.0).contains(&c[1])
+            [c[1], c[2], c[5], c[6]]
+                .iter()
+                .all(|v| (30.0..=34.0).contains(v))
         }),
         "no detection at the cluster: {text}"
     );

@@ -57,13 +57,24 @@ fn cosmos_writes_maps_tables_figures_and_the_sign_test() {
     );
     let header = lines.next().unwrap();
     assert!(
-        header.starts_with("xray_id,ra_deg,dec_deg,z,m500_1e13msun,ks_sep_arcmin,ks_peak,"),
-        "{header}"
+        header
+            == "xray_id,ra_deg,dec_deg,z,m500_1e13msun,\
+                ks_sep_arcmin,ks_peak_snr,ks_snr_at_xray,\
+                wiener_sep_arcmin,wiener_peak_snr,wiener_snr_at_xray,\
+                mrlens_sep_arcmin,mrlens_peak_kappa,mrlens_kappa_at_xray",
+        "the value columns name their unit (S/N for KS and Wiener, κ for MRLens): {header}"
     );
     let rows: Vec<&str> = lines.collect();
     assert!(rows.len() > 10, "{} X-ray rows", rows.len());
     for r in &rows {
-        assert_eq!(r.split(',').count(), 5 + 3 * 3, "{r}");
+        let cells: Vec<&str> = r.split(',').collect();
+        assert_eq!(cells.len(), 5 + 3 * 3, "{r}");
+        // A match is a peak maximum within the 2′ radius.
+        for sep in [cells[5], cells[8], cells[11]] {
+            if !sep.is_empty() {
+                assert!(sep.parse::<f64>().unwrap() <= 2.0, "{r}");
+            }
+        }
     }
     let summary = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(
@@ -71,14 +82,17 @@ fn cosmos_writes_maps_tables_figures_and_the_sign_test() {
         "{summary}"
     );
 
-    // The peak tables have their header and pixel + sky coordinates.
-    let peaks = std::fs::read_to_string(out.join("peaks_ks.csv")).unwrap();
-    let (stamp, table) = peaks.split_once('\n').unwrap();
-    assert!(stamp.starts_with("# wlmap ") && stamp.contains("master_seed"));
-    assert!(
-        table.starts_with("id,x,y,ra_deg,dec_deg,peak,npix\n"),
-        "{peaks}"
-    );
+    // The peak tables have their header: centroid and peak pixel, in pixels and on the sky,
+    // and the peak height in the map's unit.
+    for (m, unit) in [("ks", "snr"), ("wiener", "snr"), ("mrlens", "kappa")] {
+        let peaks = std::fs::read_to_string(out.join(format!("peaks_{m}.csv"))).unwrap();
+        let (stamp, table) = peaks.split_once('\n').unwrap();
+        assert!(stamp.starts_with("# wlmap ") && stamp.contains("master_seed"));
+        let want = format!(
+            "id,x,y,ra_deg,dec_deg,peak_x,peak_y,peak_ra_deg,peak_dec_deg,peak_{unit},npix\n"
+        );
+        assert!(table.starts_with(&want), "{peaks}");
+    }
 
     // Every map carries the grid's TAN WCS about the COSMOS field (RA ≈ 150.1°, Dec ≈ 2.2°).
     for m in ["ks", "wiener", "mrlens"] {

@@ -14,7 +14,8 @@ fn rates(dir: &Path) -> Vec<u8> {
     std::fs::read(dir.join("detection_rates.csv")).expect("detection_rates.csv")
 }
 
-fn study_merge_report(cfg: &Path, out: &Path, extra: &[&str]) {
+/// `wlmap study --config CFG --out OUT --quiet EXTRA…`, which must succeed.
+fn study_quiet(cfg: &Path, out: &Path, extra: &[&str]) {
     let mut args = vec![
         "study",
         "--config",
@@ -25,6 +26,10 @@ fn study_merge_report(cfg: &Path, out: &Path, extra: &[&str]) {
     ];
     args.extend(extra);
     run_ok(&args);
+}
+
+fn study_merge_report(cfg: &Path, out: &Path, extra: &[&str]) {
+    study_quiet(cfg, out, extra);
     run_ok(&["merge", out.to_str().unwrap()]);
     run_ok(&["report", out.to_str().unwrap()]);
 }
@@ -64,14 +69,7 @@ fn results_do_not_depend_on_threads_shards_or_interruptions() {
     assert_eq!(a["fields"], b["fields"]);
     // An interrupted run: delete some task files (as if killed before writing them), rerun.
     let interrupted = d.path().join("interrupted");
-    run_ok(&[
-        "study",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        interrupted.to_str().unwrap(),
-        "--quiet",
-    ]);
+    study_quiet(&cfg, &interrupted, &[]);
     let tasks = files_in(&interrupted.join("tasks"));
     assert_eq!(tasks.len(), 6);
     for t in &tasks[2..5] {
@@ -157,6 +155,52 @@ fn quiet_prints_no_progress_and_batch_log_lines_give_the_time_left() {
         last.contains("4/4 tasks (100%)") && last.contains("about 0 s remaining"),
         "{err}"
     );
+}
+
+/// Every `"detections"` list anywhere in `v`.
+fn detection_records(v: &serde_json::Value, out: &mut Vec<serde_json::Value>) {
+    match v {
+        serde_json::Value::Object(m) => {
+            for (k, x) in m {
+                match (k.as_str(), x) {
+                    ("detections", serde_json::Value::Array(list)) => out.extend(list.clone()),
+                    _ => detection_records(x, out),
+                }
+            }
+        }
+        serde_json::Value::Array(a) => a.iter().for_each(|x| detection_records(x, out)),
+        _ => {}
+    }
+}
+
+#[test]
+fn recorded_detections_carry_the_peak_pixel_beside_the_centroid() {
+    let d = tempfile::tempdir().unwrap();
+    let toml = tiny_study_toml(2, 2).replace(
+        "mean_map_fields = [53]",
+        "mean_map_fields = [53]\nrecord_detections = true",
+    );
+    let cfg = write(d.path(), "rec.toml", &toml);
+    let out = d.path().join("rec");
+    study_quiet(&cfg, &out, &[]);
+    let mut records = Vec::new();
+    for t in files_in(&out.join("tasks")) {
+        let v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("tasks").join(t)).unwrap()).unwrap();
+        detection_records(&v, &mut records);
+    }
+    assert!(!records.is_empty(), "no detections recorded");
+    for r in &records {
+        let (px, py) = (r["peak_x"].as_u64().unwrap(), r["peak_y"].as_u64().unwrap());
+        assert!(px < 64 && py < 64, "{r}");
+        assert!(r["x"].as_f64().unwrap().is_finite(), "{r}");
+    }
+    // Field 53 (7e14 at z = 0.35) is detected: its true detections peak near the centre.
+    let near = records
+        .iter()
+        .filter(|r| r["class"] == "true")
+        .all(|r| r["peak_x"].as_u64().unwrap().abs_diff(32) <= 4);
+    assert!(near, "{records:?}");
 }
 
 #[test]

@@ -4,8 +4,11 @@ use crate::{clumpfind_2d, clumpfind_3d, ClumpFindParams, ClumpResult};
 use ndarray::{Array3, Axis};
 use wlmap_core::{Error, Plane, Quantity, Reconstruction, Result};
 
-/// One detected peak (a clump of the reconstructed map). Positions are 0-based pixel
-/// coordinates of the value-weighted centroid (`study.md` §1.1).
+/// One detected peak (a clump of the reconstructed map), located twice, in 0-based pixel
+/// coordinates: by the value-weighted centroid of its pixels (`x`, `y`, `plane`; what the
+/// study's true/false rule uses, `study.md` §1.1) and by its maximum (`peak_x`, `peak_y`,
+/// `peak_plane`; what the COSMOS cross-match uses, since the centroid of a large or lopsided
+/// clump can lie far from its maximum).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Detection {
     /// Centroid x (pixels).
@@ -16,7 +19,16 @@ pub struct Detection {
     pub plane: Option<f64>,
     /// Redshift of the centroid plane coordinate ([`plane_redshift`]) for 3D reconstructions.
     pub z: Option<f64>,
-    /// Largest map value (κ or δ) in the clump.
+    /// x of the clump's peak pixel, where its largest map value lies (on equal values the
+    /// first in memory order).
+    pub peak_x: usize,
+    /// y of the peak pixel.
+    pub peak_y: usize,
+    /// Plane of the peak pixel for 3D reconstructions.
+    pub peak_plane: Option<usize>,
+    /// Redshift of the peak plane's centre ([`plane_redshift`]) for 3D reconstructions.
+    pub peak_z: Option<f64>,
+    /// Largest map value (κ or δ) in the clump: the value at the peak pixel.
     pub peak: f64,
     /// Number of pixels (voxels) of the clump.
     pub npix: usize,
@@ -129,11 +141,16 @@ pub(crate) fn detections_from_clumps(result: &ClumpResult, rec: &Reconstruction)
         .iter()
         .map(|c| {
             let plane = volumetric.then_some(c.centroid[2]);
+            let peak_plane = volumetric.then_some(c.peak_pos[2]);
             Detection {
                 x: c.centroid[0],
                 y: c.centroid[1],
                 plane,
                 z: plane.and_then(|p| plane_redshift(&rec.planes, p)),
+                peak_x: c.peak_pos[0],
+                peak_y: c.peak_pos[1],
+                peak_plane,
+                peak_z: peak_plane.and_then(|p| plane_redshift(&rec.planes, p as f64)),
                 peak: c.peak_value,
                 npix: c.npix,
                 sum: c.sum,

@@ -210,12 +210,19 @@ impl Detector for SnrClumps {
             map_statistics(&rec.map, &result.labels, result.clumps.len())
                 .into_iter()
                 .map(|m| {
-                    let plane = is_volumetric(rec).then_some(m.centroid[2]);
+                    let volumetric = is_volumetric(rec);
+                    let plane = volumetric.then_some(m.centroid[2]);
+                    let [px, py, pp] = m.peak_pos;
+                    let peak_plane = volumetric.then_some(pp);
                     Detection {
                         x: m.centroid[0],
                         y: m.centroid[1],
                         plane,
                         z: plane.and_then(|pc| plane_redshift(&rec.planes, pc)),
+                        peak_x: px,
+                        peak_y: py,
+                        peak_plane,
+                        peak_z: peak_plane.and_then(|p| plane_redshift(&rec.planes, p as f64)),
                         peak: m.peak,
                         npix: m.npix,
                         sum: m.sum,
@@ -231,31 +238,41 @@ struct LabelStats {
     npix: usize,
     sum: f64,
     peak: f64,
+    /// (x, y, p) of the largest value (the first in memory order on equal values).
+    peak_pos: [usize; 3],
     centroid: [f64; 3],
 }
 
-/// npix, Σ v, max v and Σ v r / Σ v for labels 1 … n (r = (x, y, p)).
+/// npix, Σ v, max v and its pixel, and Σ v r / Σ v for labels 1 … n (r = (x, y, p)).
 fn map_statistics(values: &Array3<f64>, labels: &Array3<u32>, n: usize) -> Vec<LabelStats> {
-    let mut acc: Vec<(usize, f64, f64, [f64; 3])> = vec![(0, 0.0, f64::NEG_INFINITY, [0.0; 3]); n];
+    let mut acc: Vec<LabelStats> = (0..n)
+        .map(|_| LabelStats {
+            npix: 0,
+            sum: 0.0,
+            peak: f64::NEG_INFINITY,
+            peak_pos: [0; 3],
+            centroid: [0.0; 3],
+        })
+        .collect();
     for (((p, y, x), &l), &v) in labels.indexed_iter().zip(values.iter()) {
         if l != 0 {
             let a = &mut acc[l as usize - 1];
-            a.0 += 1;
-            a.1 += v;
-            a.2 = a.2.max(v);
-            a.3[0] += v * x as f64;
-            a.3[1] += v * y as f64;
-            a.3[2] += v * p as f64;
+            a.npix += 1;
+            a.sum += v;
+            if v > a.peak {
+                a.peak = v;
+                a.peak_pos = [x, y, p];
+            }
+            a.centroid[0] += v * x as f64;
+            a.centroid[1] += v * y as f64;
+            a.centroid[2] += v * p as f64;
         }
     }
-    acc.into_iter()
-        .map(|(npix, sum, peak, svr)| LabelStats {
-            npix,
-            sum,
-            peak,
-            centroid: svr.map(|s| s / sum),
-        })
-        .collect()
+    for a in &mut acc {
+        let sum = a.sum;
+        a.centroid = a.centroid.map(|s| s / sum);
+    }
+    acc
 }
 
 #[cfg(test)]

@@ -19,6 +19,16 @@ pub struct DetectionRecord {
     pub y: f64,
     /// Centroid redshift (3D methods).
     pub z: Option<f64>,
+    /// Peak pixel x: where the clump's largest value lies (absent in files written before
+    /// peak positions were recorded).
+    #[serde(default)]
+    pub peak_x: Option<usize>,
+    /// Peak pixel y.
+    #[serde(default)]
+    pub peak_y: Option<usize>,
+    /// Redshift of the peak plane (3D methods).
+    #[serde(default)]
+    pub peak_z: Option<f64>,
     /// Peak value.
     pub peak: f64,
     /// Pixels (voxels) in the clump.

@@ -110,6 +110,15 @@ impl MethodMaps {
     fn value_map(&self) -> &Array2<f64> {
         self.snr_e.as_ref().unwrap_or(&self.kappa_e)
     }
+
+    /// What [`MethodMaps::value_map`] holds, as output columns name it: `snr` or `kappa`.
+    fn value_unit(&self) -> &'static str {
+        if self.snr_e.is_some() {
+            "snr"
+        } else {
+            "kappa"
+        }
+    }
 }
 
 /// Writes `text` to `path` atomically (temporary file + rename, [`wlmap_io::write_atomically`]).
@@ -317,6 +326,7 @@ pub fn run_cosmos(cfg: &CosmosConfig, log: &mut dyn FnMut(&str)) -> Result<Cosmo
         .zip(&peaks)
         .map(|(m, p)| MethodPeaks {
             name: m.name,
+            unit: m.value_unit(),
             peaks: p,
             value_map: m.value_map().view(),
         })
@@ -361,7 +371,10 @@ pub fn run_cosmos(cfg: &CosmosConfig, log: &mut dyn FnMut(&str)) -> Result<Cosmo
     let stamp = format!("# {}\n", provenance(cfg));
     for (m, p) in all.iter().zip(&peaks) {
         let path = out.join(format!("peaks_{}.csv", m.name));
-        write_text(&path, &format!("{stamp}{}", crate::peaks_csv(p)))?;
+        write_text(
+            &path,
+            &format!("{stamp}{}", crate::peaks_csv(p, m.value_unit())),
+        )?;
         files.push(path);
     }
     let p = out.join("matches.csv");
@@ -523,7 +536,7 @@ fn summary_markdown(
     }
     let _ = writeln!(
         s,
-        "\n## Peaks and matches (within {}')\n\n| method | peaks | X-ray groups matched (of {}) | massive matched (of {}) |\n|---|---|---|---|",
+        "\n## Peaks and matches (peak pixel within {}' of a group)\n\n| method | peaks | X-ray groups matched (of {}) | massive matched (of {}) |\n|---|---|---|---|",
         cfg.match_radius_arcmin, matches.groups_inside, matches.massive_inside
     );
     for m in methods {

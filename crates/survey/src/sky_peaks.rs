@@ -1,5 +1,5 @@
-//! Peaks of a mass map on the sky: detections (pixel centroids) with their RA/Dec through the
-//! map's TAN WCS, and the `peaks_<method>.csv` table.
+//! Peaks of a mass map on the sky: detections (centroid and peak pixel) with their RA/Dec
+//! through the map's TAN WCS, and the `peaks_<method>.csv` table.
 
 use ndarray::{Array2, Axis};
 use std::fmt::Write as _;
@@ -7,7 +7,9 @@ use wlmap_core::{Plane, Quantity, Reconstruction};
 use wlmap_detect::Detection;
 use wlmap_io::TanWcs;
 
-/// One peak: centroid in 0-based pixel coordinates and on the sky, height and size.
+/// One peak: centroid and peak pixel (the clump's maximum) in 0-based pixel coordinates and
+/// on the sky, height and size. The X-ray cross-match uses the peak pixel
+/// ([`crate::match_xray_groups`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SkyPeak {
     /// Centroid x (pixels).
@@ -18,6 +20,14 @@ pub struct SkyPeak {
     pub ra_deg: f64,
     /// Dec of the centroid (deg).
     pub dec_deg: f64,
+    /// Peak pixel x.
+    pub peak_x: usize,
+    /// Peak pixel y.
+    pub peak_y: usize,
+    /// RA of the peak pixel's centre (deg).
+    pub peak_ra_deg: f64,
+    /// Dec of the peak pixel's centre (deg).
+    pub peak_dec_deg: f64,
     /// Peak value of the clump (S/N for the linear maps, κ for MRLens).
     pub peak: f64,
     /// Pixels of the clump.
@@ -29,11 +39,16 @@ pub fn sky_peaks(dets: &[Detection], wcs: &TanWcs) -> Vec<SkyPeak> {
     dets.iter()
         .map(|d| {
             let (ra, dec) = wcs.pixel_to_world(d.x, d.y);
+            let (peak_ra, peak_dec) = wcs.pixel_to_world(d.peak_x as f64, d.peak_y as f64);
             SkyPeak {
                 x: d.x,
                 y: d.y,
                 ra_deg: ra,
                 dec_deg: dec,
+                peak_x: d.peak_x,
+                peak_y: d.peak_y,
+                peak_ra_deg: peak_ra,
+                peak_dec_deg: peak_dec,
                 peak: d.peak,
                 npix: d.npix,
             }
@@ -41,19 +56,26 @@ pub fn sky_peaks(dets: &[Detection], wcs: &TanWcs) -> Vec<SkyPeak> {
         .collect()
 }
 
-/// The `peaks_<method>.csv` table: header `id,x,y,ra_deg,dec_deg,peak,npix`, one row per
-/// peak, ids from 1; pixels to 3 decimals, degrees to 6 (≈ 0.004″), peak to 4.
-pub fn peaks_csv(peaks: &[SkyPeak]) -> String {
-    let mut csv = String::from("id,x,y,ra_deg,dec_deg,peak,npix\n");
+/// The `peaks_<method>.csv` table: header
+/// `id,x,y,ra_deg,dec_deg,peak_x,peak_y,peak_ra_deg,peak_dec_deg,peak_<unit>,npix` (centroid,
+/// then peak pixel; `unit` names the map's value, `snr` or `kappa`), one row per peak, ids
+/// from 1; centroid pixels to 3 decimals, degrees to 6 (≈ 0.004″), peak height to 4.
+pub fn peaks_csv(peaks: &[SkyPeak], unit: &str) -> String {
+    let mut csv =
+        format!("id,x,y,ra_deg,dec_deg,peak_x,peak_y,peak_ra_deg,peak_dec_deg,peak_{unit},npix\n");
     for (i, p) in peaks.iter().enumerate() {
         let _ = writeln!(
             csv,
-            "{},{:.3},{:.3},{:.6},{:.6},{:.4},{}",
+            "{},{:.3},{:.3},{:.6},{:.6},{},{},{:.6},{:.6},{:.4},{}",
             i + 1,
             p.x,
             p.y,
             p.ra_deg,
             p.dec_deg,
+            p.peak_x,
+            p.peak_y,
+            p.peak_ra_deg,
+            p.peak_dec_deg,
             p.peak,
             p.npix
         );
@@ -92,24 +114,45 @@ mod tests {
             &grid,
             Orientation::RaDecreasing,
         );
-        let d = |x: f64, y: f64| Detection {
+        let d = |x: f64, y: f64, peak_x: usize| Detection {
             x,
             y,
             plane: None,
             z: None,
+            peak_x,
+            peak_y: 4,
+            peak_plane: None,
+            peak_z: None,
             peak: 4.5,
             npix: 6,
             sum: 20.0,
         };
         // The tangent point sits at the grid centre ((nx − 1)/2, (ny − 1)/2) = (5, 4).
-        let p = sky_peaks(&[d(5.0, 4.0), d(6.0, 4.0)], &wcs);
+        let p = sky_peaks(&[d(5.0, 4.0, 6), d(6.0, 4.0, 5)], &wcs);
         assert!((p[0].ra_deg - 150.0).abs() < 1e-12 && (p[0].dec_deg - 2.0).abs() < 1e-12);
-        // +x is towards decreasing RA.
+        // +x is towards decreasing RA; the peak pixel is placed like the centroid.
         assert!(p[1].ra_deg < p[0].ra_deg);
-        let csv = peaks_csv(&p);
+        assert_eq!(
+            (p[0].peak_ra_deg, p[0].peak_dec_deg),
+            (p[1].ra_deg, p[1].dec_deg)
+        );
+        assert_eq!(
+            (p[1].peak_ra_deg, p[1].peak_dec_deg),
+            (p[0].ra_deg, p[0].dec_deg)
+        );
+        let csv = peaks_csv(&p, "snr");
         let lines: Vec<&str> = csv.lines().collect();
-        assert_eq!(lines[0], "id,x,y,ra_deg,dec_deg,peak,npix");
-        assert_eq!(lines[1], "1,5.000,4.000,150.000000,2.000000,4.5000,6");
+        assert_eq!(
+            lines[0],
+            "id,x,y,ra_deg,dec_deg,peak_x,peak_y,peak_ra_deg,peak_dec_deg,peak_snr,npix"
+        );
+        assert_eq!(
+            lines[1],
+            format!(
+                "1,5.000,4.000,150.000000,2.000000,6,4,{:.6},2.000000,4.5000,6",
+                p[1].ra_deg
+            )
+        );
         assert_eq!(lines.len(), 3);
     }
 

@@ -1,10 +1,15 @@
 //! Cross-matching mass-map peaks with X-ray groups, and the `matches.csv` table.
 //!
 //! Per method, the peaks and the X-ray groups inside the map are matched one-to-one, nearest
-//! pairs first, within a radius ([`wlmap_io::cross_match`]). The table has one row per group
-//! inside the map: its ID, position, z and M500, and per method the matched peak's separation
-//! (arcmin) and height (empty when unmatched) and the value of the method's map at the group's
-//! position.
+//! pairs first, within a radius ([`wlmap_io::cross_match`]), by the **peak pixel** of each
+//! clump (its maximum), not its centroid: the clumps of a smooth map (Wiener) span hundreds of
+//! pixels, and their value-weighted centroids drift by more than the match radius from
+//! maxima that sit on the groups. The table has one row per group inside the map: its ID,
+//! position, z and M500, and per method the matched peak's separation (arcmin) and height
+//! (empty when unmatched) and the value of the method's map at the group's position, each
+//! value column named with its unit (`snr` for the S/N maps of KS and Wiener, `kappa` for
+//! MRLens): `ks_sep_arcmin, ks_peak_snr, ks_snr_at_xray, …, mrlens_peak_kappa,
+//! mrlens_kappa_at_xray`.
 
 use crate::{SkyPeak, XrayGroup};
 use ndarray::ArrayView2;
@@ -17,6 +22,8 @@ use wlmap_io::{cross_match, map_value_at, TanWcs};
 pub struct MethodPeaks<'a> {
     /// Method name (column prefix).
     pub name: &'a str,
+    /// What the map's values are, in column names: `"snr"` or `"kappa"`.
+    pub unit: &'a str,
     /// Its peaks, in the order of `peaks_<method>.csv`.
     pub peaks: &'a [SkyPeak],
     /// The map read at each group's position (`[y][x]`, the grid of `wcs`).
@@ -65,13 +72,21 @@ pub fn match_xray_groups(
     let pos: Vec<(f64, f64)> = inside.iter().map(|c| (c.ra_deg, c.dec_deg)).collect();
     let mut csv = String::from("xray_id,ra_deg,dec_deg,z,m500_1e13msun");
     for m in methods {
-        let _ = write!(csv, ",{0}_sep_arcmin,{0}_peak,{0}_value_at_xray", m.name);
+        let _ = write!(
+            csv,
+            ",{0}_sep_arcmin,{0}_peak_{1},{0}_{1}_at_xray",
+            m.name, m.unit
+        );
     }
     csv.push('\n');
     let matches: Vec<Vec<wlmap_io::SkyMatch>> = methods
         .iter()
         .map(|m| {
-            let pp: Vec<(f64, f64)> = m.peaks.iter().map(|q| (q.ra_deg, q.dec_deg)).collect();
+            let pp: Vec<(f64, f64)> = m
+                .peaks
+                .iter()
+                .map(|q| (q.peak_ra_deg, q.peak_dec_deg))
+                .collect();
             cross_match(&pos, &pp, radius_arcmin)
         })
         .collect();
@@ -130,19 +145,25 @@ mod tests {
         }
     }
 
+    /// A clump whose maximum lies at (ra, dec) and whose centroid lies 3′ south of it (a
+    /// lopsided clump): only a match on the maximum finds it within 2′.
     fn peak(ra: f64, dec: f64, h: f64) -> SkyPeak {
         SkyPeak {
             x: 0.0,
             y: 0.0,
             ra_deg: ra,
-            dec_deg: dec,
+            dec_deg: dec - 3.0 / 60.0,
+            peak_x: 0,
+            peak_y: 0,
+            peak_ra_deg: ra,
+            peak_dec_deg: dec,
             peak: h,
             npix: 5,
         }
     }
 
     #[test]
-    fn nearest_peak_within_the_radius_is_matched_once_and_outside_groups_are_dropped() {
+    fn nearest_peak_maximum_within_the_radius_is_matched_once_and_outside_groups_are_dropped() {
         // 21 × 21 pixels of 1′ about (150, 2): ±10′ in each direction.
         let grid = Grid::new(21, 21, 1.0).unwrap();
         let wcs = TanWcs::for_grid(
@@ -167,6 +188,7 @@ mod tests {
             &inside,
             &[MethodPeaks {
                 name: "ks",
+                unit: "snr",
                 peaks: &peaks,
                 value_map: map.view(),
             }],
@@ -179,7 +201,7 @@ mod tests {
         let lines: Vec<&str> = m.csv.lines().collect();
         assert_eq!(
             lines[0],
-            "xray_id,ra_deg,dec_deg,z,m500_1e13msun,ks_sep_arcmin,ks_peak,ks_value_at_xray"
+            "xray_id,ra_deg,dec_deg,z,m500_1e13msun,ks_sep_arcmin,ks_peak_snr,ks_snr_at_xray"
         );
         assert_eq!(
             lines[1],

@@ -33,7 +33,8 @@ pub fn run(a: DetectArgs) -> Result<()> {
         .detect(&rec)
         .with_context(|| format!("detector {}", a.detector))?;
     let mut csv = String::from(
-        "# wlmap detect: centroids in 0-based pixel coordinates (pixel centres at integers)\n",
+        "# wlmap detect: centroid (x, y, plane) and peak pixel (peak_x, peak_y, peak_plane: where \
+         the clump's largest value lies) in 0-based pixel coordinates (pixel centres at integers)\n",
     );
     let _ = writeln!(
         csv,
@@ -46,29 +47,38 @@ pub fn run(a: DetectArgs) -> Result<()> {
     }
     // Maps of real data carry a TAN WCS: give sky positions too.
     let wcs = wlmap_io::TanWcs::from_cards(&header).ok();
+    let columns = "id,x,y,plane,z,peak_x,peak_y,peak_plane,peak_z,peak,npix,sum";
     if wcs.is_some() {
-        csv.push_str("# ra, dec: degrees (J2000), from the map's TAN WCS\n");
-        csv.push_str("id,x,y,plane,z,peak,npix,sum,ra,dec\n");
+        csv.push_str(
+            "# ra, dec (centroid), peak_ra, peak_dec (peak pixel): degrees (J2000), from the \
+             map's TAN WCS\n",
+        );
+        csv.push_str(&format!("{columns},ra,dec,peak_ra,peak_dec\n"));
     } else {
-        csv.push_str("id,x,y,plane,z,peak,npix,sum\n");
+        csv.push_str(&format!("{columns}\n"));
     }
     for (i, d) in dets.iter().enumerate() {
         let opt = |v: Option<f64>| v.map(|v| format!("{v:.6}")).unwrap_or_default();
         let _ = write!(
             csv,
-            "{},{:.6},{:.6},{},{},{:.6e},{},{:.6e}",
+            "{},{:.6},{:.6},{},{},{},{},{},{},{:.6e},{},{:.6e}",
             i + 1,
             d.x,
             d.y,
             opt(d.plane),
             opt(d.z),
+            d.peak_x,
+            d.peak_y,
+            d.peak_plane.map(|p| p.to_string()).unwrap_or_default(),
+            opt(d.peak_z),
             d.peak,
             d.npix,
             d.sum
         );
         if let Some(w) = &wcs {
             let (ra, dec) = w.pixel_to_world(d.x, d.y);
-            let _ = write!(csv, ",{ra:.7},{dec:.7}");
+            let (pra, pdec) = w.pixel_to_world(d.peak_x as f64, d.peak_y as f64);
+            let _ = write!(csv, ",{ra:.7},{dec:.7},{pra:.7},{pdec:.7}");
         }
         csv.push('\n');
     }
