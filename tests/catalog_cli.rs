@@ -25,7 +25,7 @@ fn assert_fails_with(o: &Output, needles: &[&str]) {
 
 /// The cards of the header of the HDU whose `EXTNAME` is `extname` (`None`: primary), parsed
 /// from the raw file: 2880-byte blocks of 80-character cards up to `END`, data sizes from
-/// `BITPIX`, `NAXISn`, `PCOUNT` (FITS standard 4.0 §3–4, §7).
+/// `BITPIX`, `NAXISn`, `PCOUNT` (FITS standard 4.0, sects. 3–4 and 7).
 fn raw_header(path: &Path, extname: Option<&str>) -> Vec<(String, String)> {
     let bytes = std::fs::read(path).unwrap();
     let mut pos = 0;

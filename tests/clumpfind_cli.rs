@@ -19,8 +19,8 @@ struct ReferenceCase {
 }
 
 /// Reads `NAME_input.npy` and `NAME_labels.npy`. Their numpy axis 0 is CUPID's axis 0 = x
-/// (README), so v\[y\]\[x\] = npy\[x\]\[y\] in 2D and v\[p\]\[y\]\[x\] = npy\[x\]\[y\]\[p\] in 3D: the
-/// axes are reversed.
+/// (README), so v\[y\]\[x\] = npy\[x\]\[y\] in 2D and v\[p\]\[y\]\[x\] = npy\[x\]\[y\]\[p\] in 3D:
+/// the axes are reversed.
 fn reference_case(name: &str) -> ReferenceCase {
     let cases: Value = serde_json::from_str(
         &std::fs::read_to_string(format!("{REFERENCE_DIR}/cases.json")).expect("cases.json"),
@@ -273,7 +273,7 @@ fn min_pixels_default_is_20_in_2d() {
 #[test]
 fn cupid_mode_defaults_to_cupids_beam_based_min_pixels() {
     // Levels 0.5, 1.0, … below the maximum 8: f = log2(1.0 / 0.5) = 1, so CUPID's 2D formula
-    // gives ⌊π·2·2·1/4⌋ = 3, raised to its floor of 7 (clumpfind.md §9.1).
+    // gives ⌊π·2·2·1/4⌋ = 3, raised to its floor of 7 (docs/methods/clumpfind.md §9.1).
     let d = tempfile::tempdir().unwrap();
     let input = d.path().join("map.npy");
     wlmap_io::write_array(&input, &two_blobs().insert_axis(Axis(0)), &[]).unwrap();

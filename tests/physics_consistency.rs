@@ -1,5 +1,6 @@
 //! Cross-crate physics: the simulator's shear and the Kaiser–Squires inversion agree on the
-//! sign and normalisation of κ (`simulation.md` §6.2, `reconstruction-2d.md` §2).
+//! sign and normalisation of κ (`docs/methods/simulation.md` §6.2,
+//! `docs/methods/reconstruction-2d.md` §2).
 
 use ndarray::Axis;
 use wlmap_fourier::{KaiserSquires, NyquistPolicy};
@@ -125,10 +126,10 @@ fn starlet_noise_of_the_ks_map_matches_the_predicted_sigma_per_scale() {
 /// Issue 6 acceptance: Qδ for a single-plane δ equals the lensing-efficiency-weighted κ of the
 /// simulator's noiseless data for the same mass distribution within 1 %. The halo at
 /// z_l = 0.35 lies in plane 3 = [0.3, 0.4); its slab-averaged density contrast is
-/// δ_3(θ) = Σ(R) / (ρ̄_m(z_l) Δχ_3,phys) (`glimpse.md` §3.3). Then (Qδ)_b = Q_b3 δ_3 must equal the
-/// simulator's κ_b = Σ(R)⟨Σ_cr⁻¹⟩_b up to the variation of the lensing kernel across the slab
-/// (0.43 % for z_s = 1, spec §3.3). We compare the galaxy-weighted (2D) κ and every bin that
-/// lies wholly behind the slab (mean z ≥ 0.6), where the thin-slab approximation holds.
+/// δ_3(θ) = Σ(R) / (ρ̄_m(z_l) Δχ_3,phys) (`docs/methods/glimpse.md` §3.3). Then (Qδ)_b = Q_b3 δ_3
+/// must equal the simulator's κ_b = Σ(R)⟨Σ_cr⁻¹⟩_b up to the variation of the lensing kernel across
+/// the slab (0.43 % for z_s = 1, spec §3.3). We compare the galaxy-weighted (2D) κ and every bin
+/// that lies wholly behind the slab (mean z ≥ 0.6), where the thin-slab approximation holds.
 #[test]
 fn q_times_a_single_plane_delta_equals_the_simulated_kappa() {
     use wlmap_cosmo::{efficiency_matrix, Distances, LensPlanes};

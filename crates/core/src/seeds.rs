@@ -1,5 +1,5 @@
 //! Reproducible seeds: every random draw is a pure function of
-//! (master seed, field id, realisation index, purpose) — `conventions.md`, "Seeds".
+//! (master seed, field id, realisation index, purpose) — `docs/conventions.md`, "Seeds".
 
 /// SplitMix64's finaliser (Steele, Lea & Flood 2014), wrapping 64-bit arithmetic:
 /// z ← z + 0x9E3779B97F4A7C15; z ← (z ⊕ (z ≫ 30))·0xBF58476D1CE4E5B9;
@@ -11,7 +11,7 @@ pub fn splitmix64(z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// What a random stream is used for (`conventions.md`).
+/// What a random stream is used for (`docs/conventions.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u64)]
 pub enum Purpose {

@@ -1,12 +1,12 @@
-//! Physical constants in the project's h-units (`simulation.md` §2.2).
+//! Physical constants in the project's h-units (`docs/methods/simulation.md` §2.2).
 
 /// Hubble distance D_H = c/H0 in h⁻¹ Mpc (c = 299 792.458 km/s, H0 = 100 h km/s/Mpc).
 pub const HUBBLE_DISTANCE: f64 = 2997.92458;
 
 /// Critical density today ρ_c0 = 3H0²/(8πG) in h² M☉ Mpc⁻³ (CODATA-2018 G, IAU nominal M☉).
 ///
-/// Project choice (`simulation.md` §2.2): one self-consistent set of constants for all crates.
-/// NICAEA's hard-coded 2.7754×10¹¹ is 1.2×10⁻⁵ higher; never mix the two.
+/// Project choice (`docs/methods/simulation.md` §2.2): one self-consistent set of constants for all
+/// crates. NICAEA's hard-coded 2.7754×10¹¹ is 1.2×10⁻⁵ higher; never mix the two.
 pub const RHO_CRIT0: f64 = 277_536_627_245.830_8;
 
 /// c²/(4πG) in M☉ Mpc⁻¹, derived as (2/3) ρ_c0 D_H² so that Σ_cr and ρ_c0 are consistent:

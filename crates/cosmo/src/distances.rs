@@ -13,8 +13,8 @@ const TABLE_Z_MAX: f64 = 6.0;
 /// Points of the rule used inside one table interval at evaluation time.
 const EVAL_POINTS: usize = 6;
 
-/// Distances of a flat wCDM cosmology without radiation (`simulation.md` §2), built once per
-/// cosmology and cheap to evaluate.
+/// Distances of a flat wCDM cosmology without radiation (`docs/methods/simulation.md` §2), built
+/// once per cosmology and cheap to evaluate.
 ///
 /// χ(z)/D_H = ∫₀^z dz′/E(z′) is tabulated at z_k = k/64 up to z = 6 with a 16-point
 /// Gauss–Legendre rule per interval; between nodes χ(z) = χ(z_k) + D_H ∫_{z_k}^z dz′/E with a
@@ -192,7 +192,8 @@ mod tests {
 
     #[test]
     fn distances_match_the_reference_table() {
-        // Both sides are quadratures accurate to ~1e-12 (spec §2.3); tolerance 1e-10.
+        // Both sides are quadratures accurate to ~1e-12 (`docs/methods/simulation.md` §2.3);
+        // tolerance 1e-10.
         let d = paper();
         let r = reference();
         let arcmin = std::f64::consts::PI / (180.0 * 60.0);

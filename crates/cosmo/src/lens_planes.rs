@@ -1,4 +1,4 @@
-//! Lens planes: a regular grid of redshift slabs (`glimpse.md` §2).
+//! Lens planes: a regular grid of redshift slabs (`docs/methods/glimpse.md` §2).
 
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Error, Plane, Result};

@@ -1,4 +1,4 @@
-//! The GLIMPSE lensing-efficiency kernel q_ℓ(z_s) and matrix Q (`glimpse.md` §3).
+//! The GLIMPSE lensing-efficiency kernel q_ℓ(z_s) and matrix Q (`docs/methods/glimpse.md` §3).
 
 use ndarray::Array2;
 use wlmap_core::RedshiftBin;
@@ -20,7 +20,8 @@ fn pieces(a: f64, b: f64) -> usize {
     ((b - a) / PIECE).ceil().max(1.0) as usize
 }
 
-/// Lensing efficiency of the slab [z_lo, z_hi) for a source at z_s (`glimpse.md` §3.1):
+/// Lensing efficiency of the slab [z_lo, z_hi) for a source at z_s (`docs/methods/glimpse.md`
+/// §3.1):
 ///
 /// q(z_s) = (3/2) Ω_m D_H⁻¹ ∫_{z_lo}^{min(z_hi, z_s)} (1+z) χ(z) [χ_s − χ(z)] / [χ_s E(z)] dz,
 ///
@@ -41,8 +42,8 @@ pub fn lensing_kernel(dist: &Distances, z_lo: f64, z_hi: f64, z_s: f64) -> f64 {
     })
 }
 
-/// Q_iℓ = ∫ p_i(z) q_ℓ(z) dz / ∫ p_i(z) dz, shape (bins, planes) (`glimpse.md` §3.2), with the
-/// same tabulated p_i the simulation uses, so that κ_i = Σ_ℓ Q_iℓ δ_ℓ.
+/// Q_iℓ = ∫ p_i(z) q_ℓ(z) dz / ∫ p_i(z) dz, shape (bins, planes) (`docs/methods/glimpse.md` §3.2),
+/// with the same tabulated p_i the simulation uses, so that κ_i = Σ_ℓ Q_iℓ δ_ℓ.
 ///
 /// q_ℓ is evaluated at every node of the bin's table — in closed form
 /// q_ℓ = (3/2)Ω_m D_H⁻¹ [A_ℓ − B_ℓ/χ_s] with A_ℓ = ∫(1+z)χ/E, B_ℓ = ∫(1+z)χ²/E over the slab
@@ -221,8 +222,8 @@ mod tests {
     }
 
     fn jacobi_eigenvalues(mut a: Array2<f64>) -> Vec<f64> {
-        // Cyclic Jacobi rotations (Golub & Van Loan §8.5) until the off-diagonal norm is below
-        // 1e-15 of the total: eigenvalues accurate to ~1e-15 ‖A‖.
+        // Cyclic Jacobi rotations (Golub & Van Loan, sect. 8.5) until the off-diagonal norm is
+        // below 1e-15 of the total: eigenvalues accurate to ~1e-15 ‖A‖.
         let n = a.nrows();
         for _ in 0..100 {
             let off: f64 = (0..n)
@@ -286,8 +287,8 @@ mod tests {
             .fold(f64::MIN, f64::max);
         let want = r["lambda_max_QtSinvQ_sigma0.25"].as_f64().unwrap();
         assert!((lmax / want - 1.0).abs() < 1e-6, "λ_max = {lmax} vs {want}");
-        // sqrt(M_ℓℓ) of glimpse.md §3.4, printed to 7 decimals (±5e-8 absolute), plus 1e-6
-        // relative for the quadrature.
+        // sqrt(M_ℓℓ) of docs/methods/glimpse.md §3.4, printed to 7 decimals (±5e-8 absolute), plus
+        // 1e-6 relative for the quadrature.
         let diag = [
             0.0399246, 0.1056803, 0.1508513, 0.1774338, 0.1885482, 0.1876850, 0.1781952, 0.1630110,
             0.1445258, 0.1245844, 0.1045341, 0.0853070, 0.0675079, 0.0514993, 0.0374771, 0.0255389,

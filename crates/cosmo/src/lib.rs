@@ -4,7 +4,8 @@
 //! flat ΛCDM/wCDM model without radiation, the source redshift distribution, equal-count
 //! tomographic photo-z bins, bin-averaged lensing efficiencies ⟨Σ_cr⁻¹⟩, and the GLIMPSE
 //! lens-plane efficiency matrix Q. Everything is in h-units (h⁻¹ Mpc, h⁻¹ M☉, h M☉ Mpc⁻²);
-//! see `simulation.md` §2, §7, §8 and `glimpse.md` §2–§3 of the project specs.
+//! see `docs/methods/simulation.md` §2, §7, §8 and `docs/methods/glimpse.md` §2–§3 of the project
+//! specs.
 //!
 //! Tables that depend only on the cosmology or the survey ([`Distances`], the bins,
 //! [`SourceBinEfficiency`], Q) are built once and are cheap to evaluate.

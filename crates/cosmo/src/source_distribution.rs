@@ -7,7 +7,7 @@ use crate::incomplete_gamma::lower_incomplete_gamma;
 use crate::root_finding::brent;
 
 /// Smail-type source distribution n(z) ∝ z^α exp[−(z/z0)^β], truncated to true redshifts
-/// [0, z_max] and normalised there (`simulation.md` §7; NICAEA's "ludo" form).
+/// [0, z_max] and normalised there (`docs/methods/simulation.md` §7; NICAEA's "ludo" form).
 ///
 /// Every integral is closed-form through the lower incomplete gamma function:
 /// ∫₀^z t^α e^{−(t/z0)^β} dt = (z0^{α+1}/β) γ((α+1)/β, (z/z0)^β).

@@ -6,7 +6,7 @@ use crate::table_quadrature::{interval_integral, lagrange, stencil, tail_integra
 use crate::{Distances, GaussLegendre, C2_OVER_4PIG};
 
 /// Precomputed tail integrals of a source bin's true-z table, so that the bin-averaged
-/// efficiency of a lens at any z_l costs O(log n) (`simulation.md` §9.1).
+/// efficiency of a lens at any z_l costs O(log n) (`docs/methods/simulation.md` §9.1).
 ///
 /// In a flat model D_ls/D_s = 1 − χ_l/χ(z), hence
 /// ⟨D_ls/D_s⟩(z_l) = [∫_{z_l} p dz − χ_l ∫_{z_l} p/χ dz] / ∫ p dz,
@@ -109,9 +109,9 @@ impl SourceBinEfficiency {
     }
 }
 
-/// ⟨Σ_cr⁻¹⟩_b = ∫ p_b(z) Σ_cr⁻¹(z_l, z) dz for one lens redshift (`simulation.md` §9.1), split at
-/// z_l; relative accuracy ~10⁻¹⁰ on a 5×10⁻⁴ grid. Returns NaN for an invalid bin table. For
-/// many lens redshifts build a [`SourceBinEfficiency`] once.
+/// ⟨Σ_cr⁻¹⟩_b = ∫ p_b(z) Σ_cr⁻¹(z_l, z) dz for one lens redshift (`docs/methods/simulation.md`
+/// §9.1), split at z_l; relative accuracy ~10⁻¹⁰ on a 5×10⁻⁴ grid. Returns NaN for an invalid bin
+/// table. For many lens redshifts build a [`SourceBinEfficiency`] once.
 pub fn mean_sigma_crit_inv(dist: &Distances, bin: &RedshiftBin, z_l: f64) -> f64 {
     SourceBinEfficiency::new(dist, bin)
         .map(|e| e.mean_sigma_crit_inv(z_l))
@@ -274,8 +274,8 @@ mod tests {
 
     #[test]
     fn gamma_t_in_model_a_bins_matches_the_example() {
-        // γ_t,b = ΔΣ ⟨Σ_cr⁻¹⟩_b at R = 0.5 (simulation.md §9.1) with the reference ΔΣ: tests
-        // all 30 efficiencies to 1e-5 (the reference values are good to 1e-6).
+        // γ_t,b = ΔΣ ⟨Σ_cr⁻¹⟩_b at R = 0.5 (docs/methods/simulation.md §9.1) with the reference ΔΣ:
+        // tests all 30 efficiencies to 1e-5 (the reference values are good to 1e-6).
         let (d, bins) = setup();
         let ex = &reference()["example_2D"];
         let dsig = ex["DeltaSigma_h_Msun_per_Mpc2"].as_f64().unwrap();

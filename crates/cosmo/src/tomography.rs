@@ -1,4 +1,5 @@
-//! Equal-count tomographic source bins with Gaussian photo-z errors (`simulation.md` §8).
+//! Equal-count tomographic source bins with Gaussian photo-z errors (`docs/methods/simulation.md`
+//! §8).
 
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Error, RedshiftBin, Result};
@@ -101,7 +102,7 @@ fn phi_diff(a: f64, b: f64) -> f64 {
 }
 
 /// The photo-z CDF of the population in model A, C(q) = ∫₀^{z_max} p(z) Φ((q − z)/σ_z(z)) dz,
-/// with σ_z(z) = σ_z0 (1 + z) (`simulation.md` §8.1).
+/// with σ_z(z) = σ_z0 (1 + z) (`docs/methods/simulation.md` §8.1).
 ///
 /// Built once: the integral is done in u = √z (which makes z^α e^{−(z/z0)^β} analytic for the
 /// paper's α = 2, β = 3/2) with 96 pieces of a 16-point Gauss–Legendre rule; Φ varies on the
@@ -209,9 +210,9 @@ fn true_z_grid(z_top: f64, dz: f64) -> Vec<f64> {
     (0..=n).map(|i| z_top * i as f64 / n as f64).collect()
 }
 
-/// Equal-count photo-z bins of `nz` (`simulation.md` §8), each with its true-z distribution
-/// tabulated on one shared true-z grid (so [`wlmap_core::Survey::projected`] is exact) and
-/// `n_gal_per_arcmin2 = total / n_bins`.
+/// Equal-count photo-z bins of `nz` (`docs/methods/simulation.md` §8), each with its true-z
+/// distribution tabulated on one shared true-z grid (so [`wlmap_core::Survey::projected`] is exact)
+/// and `n_gal_per_arcmin2 = total / n_bins`.
 ///
 /// - Model A (§8.1): p_b(z) = n p(z) [Φ((q_{b+1} − z)/σ_z) − Φ((q_b − z)/σ_z)] on [0, z_max];
 ///   the bins partition the population, Σ_b p_b = n p. Each holds 1/n of the galaxies, so the
@@ -459,7 +460,8 @@ mod tests {
             let z = &bins[b].z;
             let zp: Vec<f64> = z.iter().zip(&bins[b].pdf).map(|(a, p)| a * p).collect();
             let got = table_integral(z, &zp) / table_integral(z, &bins[b].pdf);
-            // References good to 1e-6 (spec §8.1 item 5); quadrature here ~1e-10.
+            // References good to 1e-6 (`docs/methods/simulation.md` §8.1 item 5); quadrature here
+            // ~1e-10.
             assert!(
                 (got / mean - 1.0).abs() < 1e-6,
                 "bin {b}: ⟨z⟩ {got} vs {mean}"
@@ -482,8 +484,8 @@ mod tests {
             ..TomographyConfig::default()
         };
         let bins = equal_count_bins(&SmailNz::paper(), &cfg).unwrap();
-        // (bin, lo, hi, ⟨z⟩) printed to 5 decimals in simulation.md §8.2: ±5e-6 rounding,
-        // plus our quadrature error ≪ 1e-7.
+        // (bin, lo, hi, ⟨z⟩) printed to 5 decimals in docs/methods/simulation.md §8.2: ±5e-6
+        // rounding, plus our quadrature error ≪ 1e-7.
         let rows = [
             (0usize, 0.0, 0.30220, 0.22419),
             (15, 0.97548, 1.01562, 0.99549),

@@ -1,4 +1,4 @@
-//! True and false detections (`study.md` §1.2).
+//! True and false detections (`docs/methods/study.md` §1.2).
 
 use crate::Detection;
 use serde::{Deserialize, Serialize};
@@ -142,7 +142,7 @@ impl Classified {
     }
 }
 
-/// The study's true/false rule (`study.md` §1.2).
+/// The study's true/false rule (`docs/methods/study.md` §1.2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Classifier {
     truth: TruthBox,

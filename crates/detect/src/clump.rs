@@ -1,4 +1,4 @@
-//! The clump table and label map returned by ClumpFind (`clumpfind.md` §10).
+//! The clump table and label map returned by ClumpFind (`docs/methods/clumpfind.md` §10).
 
 use ndarray::Array3;
 

@@ -1,5 +1,5 @@
 //! ClumpFind (CLFIND; Williams, de Geus & Blitz 1994, ApJ 428, 693) with the semantics of
-//! Starlink CUPID (Berry 2015), as specified in `clumpfind.md`.
+//! Starlink CUPID (Berry 2015), as specified in `docs/methods/clumpfind.md`.
 //!
 //! The map is contoured at descending levels L\[0\] > … > L\[K−1\] = T_low. At each level the
 //! connected groups of unassigned valid pixels ≥ L\[k\] are found in one raster pass; a group
@@ -71,7 +71,7 @@ pub fn clumpfind_3d(
     run(cube, valid, 3, params)
 }
 
-/// A candidate clump ("pixel set", `clumpfind.md` §5.1) during the level scan.
+/// A candidate clump ("pixel set", `docs/methods/clumpfind.md` §5.1) during the level scan.
 #[derive(Debug, Clone, Copy)]
 struct PixelSet {
     /// Union-find parent among the sets of one level (merges); itself when live.
@@ -184,7 +184,8 @@ fn run(
 
 /// Pixel indices ordered by the level at which they are first processed (the smallest k with
 /// L\[k\] ≤ v, highest level first), each level's pixels in scan order, and per non-empty level
-/// `(k, start, end)` into that list (`clumpfind.md` §13). Only valid pixels ≥ T_low appear.
+/// `(k, start, end)` into that list (`docs/methods/clumpfind.md` §13). Only valid pixels ≥ T_low
+/// appear.
 fn bucket_by_level(
     v: &[f64],
     mask: Option<&[bool]>,
@@ -267,8 +268,8 @@ fn dist2(a: [i32; 3], b: [i32; 3]) -> i64 {
     d(0) * d(0) + d(1) * d(1) + d(2) * d(2)
 }
 
-/// One step of rule R_old (`clumpfind.md` §6) for an older neighbour labelled `l`; `r` is the
-/// point distances are measured from (the neighbour for CUPID, the pixel for `Natural`).
+/// One step of rule R_old (`docs/methods/clumpfind.md` §6) for an older neighbour labelled `l`; `r`
+/// is the point distances are measured from (the neighbour for CUPID, the pixel for `Natural`).
 /// `best` = 0 means no candidate yet; `d` < 0 means its distance is not computed yet.
 #[inline]
 fn r_old_step(sets: &[PixelSet], l: u32, r: [i32; 3], best: &mut u32, d: &mut i64) {
@@ -307,8 +308,8 @@ fn r_old(
     best
 }
 
-/// The level scan of `clumpfind.md` §7. Leaves in `labels` the set id of every pixel of a
-/// surviving set (0 elsewhere) and returns the sets (index = id; id 0 unused) and the pixels
+/// The level scan of `docs/methods/clumpfind.md` §7. Leaves in `labels` the set id of every pixel
+/// of a surviving set (0 elsewhere) and returns the sets (index = id; id 0 unused) and the pixels
 /// processed (every pixel that can carry a label).
 fn scan_levels(
     v: &[f64],
@@ -507,8 +508,8 @@ struct Moments {
     bad: usize,
 }
 
-/// Rejection, ordering, MaxBad, final labels and the clump table (`clumpfind.md` §9, §10).
-/// `processed` lists every pixel that may carry a label, so the cost is O(processed).
+/// Rejection, ordering, MaxBad, final labels and the clump table (`docs/methods/clumpfind.md` §9,
+/// §10). `processed` lists every pixel that may carry a label, so the cost is O(processed).
 fn finish(
     v: &[f64],
     mask: Option<&[bool]>,

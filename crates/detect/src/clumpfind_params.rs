@@ -1,10 +1,10 @@
-//! Parameters of ClumpFind (`clumpfind.md` §3, §9, §11).
+//! Parameters of ClumpFind (`docs/methods/clumpfind.md` §3, §9, §11).
 
 use crate::Levels;
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Error, Result};
 
-/// How a group touching several older clumps is shared out (`clumpfind.md` §2, §7).
+/// How a group touching several older clumps is shared out (`docs/methods/clumpfind.md` §2, §7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Variant {
@@ -14,12 +14,13 @@ pub enum Variant {
     Apj,
     /// Williams' IDL `clfind` rule as CUPID implements it (`IDLAlg = 1`): each pixel goes to the
     /// nearest peak among the touching clumps; T_low itself is the peak threshold. Project
-    /// default (`clumpfind.md` §11).
+    /// default (`docs/methods/clumpfind.md` §11).
     #[default]
     Idl,
 }
 
-/// How ties in "which older clump is this pixel next to" are settled (`clumpfind.md` §6).
+/// How ties in "which older clump is this pixel next to" are settled (`docs/methods/clumpfind.md`
+/// §6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TieBreak {
@@ -31,7 +32,7 @@ pub enum TieBreak {
     Natural,
 }
 
-/// Weights of the reported centroid (`clumpfind.md` §10).
+/// Weights of the reported centroid (`docs/methods/clumpfind.md` §10).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CentroidWeight {
@@ -43,8 +44,8 @@ pub enum CentroidWeight {
     BackgroundSubtracted,
 }
 
-/// The data-dependent configuration checks CUPID applies (`clumpfind.md` §3), used only by
-/// the parity preset [`ClumpFindParams::cupid`].
+/// The data-dependent configuration checks CUPID applies (`docs/methods/clumpfind.md` §3), used
+/// only by the parity preset [`ClumpFindParams::cupid`].
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CupidChecks {
@@ -54,8 +55,8 @@ pub struct CupidChecks {
 
 /// Parameters of [`clumpfind_2d`](crate::clumpfind_2d) / [`clumpfind_3d`](crate::clumpfind_3d).
 ///
-/// `levels` and `min_pix` are required (`clumpfind.md` §11: there is no safe default); the
-/// other fields default to the project choices of `clumpfind.md` §3.
+/// `levels` and `min_pix` are required (`docs/methods/clumpfind.md` §11: there is no safe default);
+/// the other fields default to the project choices of `docs/methods/clumpfind.md` §3.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ClumpFindParams {
@@ -97,8 +98,8 @@ fn default_true() -> bool {
 }
 
 impl ClumpFindParams {
-    /// Project defaults (`clumpfind.md` §3, §11): IDL split, full connectivity, edge clumps
-    /// kept, no thin or MaxBad test, CUPID tie-break, raw-value centroids.
+    /// Project defaults (`docs/methods/clumpfind.md` §3, §11): IDL split, full connectivity, edge
+    /// clumps kept, no thin or MaxBad test, CUPID tie-break, raw-value centroids.
     pub fn new(levels: Levels, min_pix: usize) -> Self {
         ClumpFindParams {
             levels,
@@ -114,9 +115,9 @@ impl ClumpFindParams {
         }
     }
 
-    /// The CUPID-compatibility preset (`clumpfind.md` §3, "Tests"): linear levels, ApJ split
-    /// (`IDLAlg = 0`), full connectivity, `AllowEdge = 0`, thin clumps rejected, MaxBad = 0.05,
-    /// CUPID tie-break, background-subtracted centroids, and CUPID's configuration checks
+    /// The CUPID-compatibility preset (`docs/methods/clumpfind.md` §3, "Tests"): linear levels, ApJ
+    /// split (`IDLAlg = 0`), full connectivity, `AllowEdge = 0`, thin clumps rejected, MaxBad =
+    /// 0.05, CUPID tie-break, background-subtracted centroids, and CUPID's configuration checks
     /// (T_low < max, T_low ≥ min, K ≥ 2, RMS in (0, max |data|) when given). Override the
     /// public fields for IDLAlg, NAXIS or AllowEdge. `min_pix` must be given (see
     /// [`cupid_default_min_pix`] for CUPID's beam-based default).
@@ -203,8 +204,8 @@ pub fn connectivity_axes(connectivity: Option<u32>, ndim: usize) -> Result<usize
     }
 }
 
-/// CUPID's default MinPix (`clumpfind.md` §9.1) for descending `levels` on an `ndim` array with
-/// beam FWHM `fwhm` pixels per axis (CUPID: 2 on every axis, the third being VeloRes):
+/// CUPID's default MinPix (`docs/methods/clumpfind.md` §9.1) for descending `levels` on an `ndim`
+/// array with beam FWHM `fwhm` pixels per axis (CUPID: 2 on every axis, the third being VeloRes):
 /// with K ≥ 2 and f = log₂(L\[K−2\]/L\[K−1\]),
 /// 2D: ⌊π·F₀·F₁·f/4⌋ raised to at least 7; 3D: ⌊π·F₀·F₁·F₂·f^{1.5}/4⌋ raised to at least 16;
 /// K = 1 gives 5. Undefined (error) when T_low ≤ 0.

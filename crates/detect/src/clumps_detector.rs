@@ -1,5 +1,5 @@
-//! The paper's GLIMPSE detector (`study.md` §1.1, 3D): CLFIND directly on the map above a
-//! fixed minimum level.
+//! The paper's GLIMPSE detector (`docs/methods/study.md` §1.1, 3D): CLFIND directly on the map
+//! above a fixed minimum level.
 
 use crate::detector::{
     check_planes, clumpfind_parameters, clumpfind_planes, default_min_pix, detections_from_clumps,
@@ -15,11 +15,11 @@ pub struct ClumpsParams {
     /// Lowest level T_low in map units; default 1.0, the paper's δ_min (> 0: centroids are
     /// value-weighted).
     pub min_level: f64,
-    /// Level spacing ΔT in map units; default 1.0, the starting point of `clumpfind.md` §11
-    /// (calibrate on noise-only and cluster fields).
+    /// Level spacing ΔT in map units; default 1.0, the starting point of
+    /// `docs/methods/clumpfind.md` §11 (calibrate on noise-only and cluster fields).
     pub delta: f64,
     /// Minimum clump size; `None` (default) = 6 voxels in 3D (Williams' 3D IDL code rejects
-    /// pop ≤ 5), 20 pixels in 2D (`clumpfind.md` §11).
+    /// pop ≤ 5), 20 pixels in 2D (`docs/methods/clumpfind.md` §11).
     pub min_pix: Option<usize>,
     /// Split rule; default [`Variant::Idl`].
     pub variant: Variant,
@@ -117,8 +117,8 @@ impl Documented for ClumpsParams {
 }
 
 /// CLFIND on the reconstructed map with levels `min_level, min_level + delta, …`, registry name
-/// `"clumps"` (GLIMPSE: δ_min = 1, `study.md` §1.1). Peak position = value-weighted centroid;
-/// for cubes the plane coordinate gives the redshift.
+/// `"clumps"` (GLIMPSE: δ_min = 1, `docs/methods/study.md` §1.1). Peak position = value-weighted
+/// centroid; for cubes the plane coordinate gives the redshift.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Clumps {
     params: ClumpsParams,

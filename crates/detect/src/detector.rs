@@ -6,9 +6,9 @@ use wlmap_core::{Error, Plane, Quantity, Reconstruction, Result};
 
 /// One detected peak (a clump of the reconstructed map), located twice, in 0-based pixel
 /// coordinates: by the value-weighted centroid of its pixels (`x`, `y`, `plane`; what the
-/// study's true/false rule uses, `study.md` §1.1) and by its maximum (`peak_x`, `peak_y`,
-/// `peak_plane`; what the COSMOS cross-match uses, since the centroid of a large or lopsided
-/// clump can lie far from its maximum).
+/// study's true/false rule uses, `docs/methods/study.md` §1.1) and by its maximum (`peak_x`,
+/// `peak_y`, `peak_plane`; what the COSMOS cross-match uses, since the centroid of a large or
+/// lopsided clump can lie far from its maximum).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Detection {
     /// Centroid x (pixels).
@@ -51,8 +51,8 @@ pub trait Detector: Send + Sync {
 
 /// Redshift of a fractional plane coordinate `p` (0-based): linear interpolation between the
 /// plane mid-redshifts (z_lo + z_hi)/2, constant beyond the first and last mids. For regular
-/// planes of width Δz this is z = z_lo(0) + (p + ½)Δz (`clumpfind.md` §10). `None` without
-/// planes or for a non-finite `p`.
+/// planes of width Δz this is z = z_lo(0) + (p + ½)Δz (`docs/methods/clumpfind.md` §10). `None`
+/// without planes or for a non-finite `p`.
 pub fn plane_redshift(planes: &[Plane], p: f64) -> Option<f64> {
     if planes.is_empty() || !p.is_finite() {
         return None;
@@ -159,8 +159,8 @@ pub(crate) fn detections_from_clumps(result: &ClumpResult, rec: &Reconstruction)
         .collect()
 }
 
-/// Default minimum clump size when a detector's `min_pix` is not set (`clumpfind.md` §11,
-/// following Williams' IDL programs): 20 pixels in 2D, 6 voxels in 3D.
+/// Default minimum clump size when a detector's `min_pix` is not set (`docs/methods/clumpfind.md`
+/// §11, following Williams' IDL programs): 20 pixels in 2D, 6 voxels in 3D.
 pub(crate) fn default_min_pix(n_planes: usize) -> usize {
     if n_planes > 1 {
         6

@@ -1,10 +1,10 @@
-//! Contour levels of ClumpFind (`clumpfind.md` §4).
+//! Contour levels of ClumpFind (`docs/methods/clumpfind.md` §4).
 
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Error, Result};
 
-/// Largest number of contour levels accepted (`clumpfind.md` §3): beyond this the spacing is
-/// almost certainly a unit mistake, and the level table alone would take 80 MB.
+/// Largest number of contour levels accepted (`docs/methods/clumpfind.md` §3): beyond this the
+/// spacing is almost certainly a unit mistake, and the level table alone would take 80 MB.
 pub const MAX_LEVELS: usize = 10_000_000;
 
 /// The contour levels ClumpFind descends through.
@@ -84,7 +84,7 @@ impl Levels {
     ///
     /// `Linear`: K = ⌊(vmax − T_low)/ΔT⌋ + 1, built **by repeated addition** from T_low
     /// (L\[K−1\] = T_low, L\[k−1\] = L\[k\] + ΔT), as CUPID does; T_low + kΔT can differ by one
-    /// ulp and flip pixels lying exactly on a level (`clumpfind.md` §4). Empty when
+    /// ulp and flip pixels lying exactly on a level (`docs/methods/clumpfind.md` §4). Empty when
     /// vmax < T_low. Error if K would exceed [`MAX_LEVELS`].
     ///
     /// `Explicit`: sorted descending, duplicates removed (levels above `vmax` are kept; they

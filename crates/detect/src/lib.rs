@@ -1,9 +1,9 @@
 //! # wlmap-detect
 //!
 //! Cluster detection on reconstructed maps: ClumpFind (CLFIND) on 2D κ maps and 3D δ cubes
-//! with CUPID-exact semantics (`clumpfind.md`), the study's detectors (`study.md` §1.1, §2)
-//! behind the [`Detector`] trait, and the true/false classification of detections
-//! (`study.md` §1.2).
+//! with CUPID-exact semantics (`docs/methods/clumpfind.md`), the study's detectors
+//! (`docs/methods/study.md` §1.1, §2) behind the [`Detector`] trait, and the true/false
+//! classification of detections (`docs/methods/study.md` §1.2).
 //!
 //! - [`clumpfind_2d`], [`clumpfind_3d`] with [`ClumpFindParams`] → [`ClumpResult`];
 //!   [`ClumpFindParams::cupid`] is the CUPID-parity preset.

@@ -1,4 +1,4 @@
-//! Pixel neighbourhoods in CUPID's order (`clumpfind.md` §5).
+//! Pixel neighbourhoods in CUPID's order (`docs/methods/clumpfind.md` §5).
 //!
 //! Coordinates are (c0, c1, c2) = (x, y, plane); the linear index is
 //! i = x + N_x (y + N_y p), the memory order of `[plane][y][x]` arrays.
@@ -11,7 +11,7 @@ pub(crate) struct Neighbourhood {
     pub np: usize,
     /// 2 or 3; a 2D map is a cube with one plane and no plane axis.
     pub ndim: usize,
-    /// (dx, dy, dp) in the order of `clumpfind.md` §5.
+    /// (dx, dy, dp) in the order of `docs/methods/clumpfind.md` §5.
     offsets: Vec<[i32; 3]>,
     /// The same offsets as linear index steps.
     steps: Vec<isize>,
@@ -19,8 +19,8 @@ pub(crate) struct Neighbourhood {
 
 impl Neighbourhood {
     /// Neighbours that differ by ±1 on at most `axes` axes (1 ≤ axes ≤ ndim), in the order of
-    /// `clumpfind.md` §5: faces (−1, +1 per axis), then the listed edge neighbours, then the
-    /// corners.
+    /// `docs/methods/clumpfind.md` §5: faces (−1, +1 per axis), then the listed edge neighbours,
+    /// then the corners.
     pub fn new(nx: usize, ny: usize, np: usize, ndim: usize, axes: usize) -> Self {
         let mut offsets: Vec<[i32; 3]> = Vec::with_capacity(26);
         for a in 0..ndim {

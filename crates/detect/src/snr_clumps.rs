@@ -1,5 +1,5 @@
-//! The baseline detector for methods without a support (`study.md` §2): CLFIND with the
-//! lowest level at k times the map's noise σ.
+//! The baseline detector for methods without a support (`docs/methods/study.md` §2): CLFIND with
+//! the lowest level at k times the map's noise σ.
 
 use crate::clumps_detector::check_common;
 use crate::detector::{
@@ -17,8 +17,9 @@ use wlmap_core::{Documented, Error, ParamDoc, Reconstruction, Result};
 ///
 /// Reason: the 2D maps this detector serves (KS + Gaussian, Wiener) are linear filters of the
 /// shear, smooth on the filter scale, with no single-pixel artefacts; a size cut would act as a
-/// second, hidden threshold. With Williams' 20 pixels (`clumpfind.md` §11) KS + Gaussian (σ = 2′)
-/// at "3σ" gives 0.008 false detections per noise-only map, the rate of a ≈ 4.4σ peak threshold.
+/// second, hidden threshold. With Williams' 20 pixels (`docs/methods/clumpfind.md` §11) KS +
+/// Gaussian (σ = 2′) at "3σ" gives 0.008 false detections per noise-only map, the rate of a ≈ 4.4σ
+/// peak threshold.
 ///
 /// Measurement (`docs/results.md`; pure noise, 1000 realisations, KS + Gaussian σ = 2′, 56 × 56
 /// pixels inside the edge cut): 0.763 / 0.156 / 0.028 clumps per map at k = 3 / 3.5 / 4 with
@@ -35,10 +36,10 @@ pub struct SnrClumpsParams {
     /// Lowest level in units of the plane's noise σ; default 3.
     pub k: f64,
     /// Level spacing in units of σ; default 2, Williams et al.'s (1994) optimum ΔT ≈ 2σ
-    /// (`clumpfind.md` §11).
+    /// (`docs/methods/clumpfind.md` §11).
     pub delta_sigma: f64,
     /// Minimum clump size; `None` (default) = 1 pixel in 2D (`SNR_CLUMPS_MIN_PIX_2D`), 6 voxels
-    /// in 3D (Williams' IDL default, `clumpfind.md` §11).
+    /// in 3D (Williams' IDL default, `docs/methods/clumpfind.md` §11).
     pub min_pix: Option<usize>,
     /// Split rule; default [`Variant::Idl`].
     pub variant: Variant,

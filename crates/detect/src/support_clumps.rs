@@ -1,4 +1,5 @@
-//! The paper's MRLens detector (`study.md` §1.1, 2D): CLFIND on the support-connected κ map.
+//! The paper's MRLens detector (`docs/methods/study.md` §1.1, 2D): CLFIND on the support-connected
+//! κ map.
 
 use crate::clumps_detector::check_common;
 use crate::detector::{
@@ -12,13 +13,13 @@ use wlmap_core::{Documented, Error, ParamDoc, Reconstruction, Result};
 /// clumps are rejected.
 ///
 /// Reason: on MRLens maps a one-pixel clump is a lone finest-scale starlet atom. Spec
-/// `reconstruction-2d.md` §5.3 removes isolated finest-scale pixels from the *support*, but
-/// §5.4 keeps every coefficient with |w| ≥ kσ_b unchanged whether or not it is still in the
-/// support, so each removed pixel survives as a one-pixel spike in κ (measured: 13.4 spikes
+/// `docs/methods/reconstruction-2d.md` §5.3 removes isolated finest-scale pixels from the
+/// *support*, but §5.4 keeps every coefficient with |w| ≥ kσ_b unchanged whether or not it is still
+/// in the support, so each removed pixel survives as a one-pixel spike in κ (measured: 13.4 spikes
 /// per noise-only map at k = 3, of which 0.7 are in the band-0 support). Williams' IDL default
-/// (20, `clumpfind.md` §11) was made for beam-sampled molecular-line maps; on the paper's 1′
-/// grid it rejects most clusters near the detection limit (their clumps span a few to ~30
-/// pixels; at k = 3 it gives a detection rate of 0.17 instead of the paper's 0.77 on field 59).
+/// (20, `docs/methods/clumpfind.md` §11) was made for beam-sampled molecular-line maps; on the
+/// paper's 1′ grid it rejects most clusters near the detection limit (their clumps span a few to
+/// ~30 pixels; at k = 3 it gives a detection rate of 0.17 instead of the paper's 0.77 on field 59).
 ///
 /// Measurement (`docs/results.md`; pure noise, 1000 realisations, MRLens clean, 6 scales):
 /// false detections per map at k = 3 / 3.5 / 4 are 2.27 / 0.365 / 0.063 with min_pix = 1,
@@ -36,14 +37,14 @@ pub struct SupportClumpsParams {
     /// Level spacing ΔT in κ; `None` (default) = (κ_max − κ_lim)/`n_levels`.
     pub delta: Option<f64>,
     /// Number of level intervals between κ_lim and the map maximum when `delta` is unset:
-    /// default 30, the middle of the 20–40 levels of `clumpfind.md` §11 (MRLens maps are
-    /// denoised, so their pixel σ is not the shape-noise σ and "ΔT ≈ 2σ" is not available).
+    /// default 30, the middle of the 20–40 levels of `docs/methods/clumpfind.md` §11 (MRLens maps
+    /// are denoised, so their pixel σ is not the shape-noise σ and "ΔT ≈ 2σ" is not available).
     pub n_levels: usize,
     /// Minimum clump size; `None` (default) = 2 pixels in 2D (`SUPPORT_CLUMPS_MIN_PIX_2D`),
-    /// 6 voxels in 3D (Williams' IDL default, `clumpfind.md` §11). The paper does not give its
-    /// value; the 2D default is calibrated (see the constant and `docs/results.md`).
+    /// 6 voxels in 3D (Williams' IDL default, `docs/methods/clumpfind.md` §11). The paper does not
+    /// give its value; the 2D default is calibrated (see the constant and `docs/results.md`).
     pub min_pix: Option<usize>,
-    /// Split rule; default [`Variant::Idl`] (`clumpfind.md` §11).
+    /// Split rule; default [`Variant::Idl`] (`docs/methods/clumpfind.md` §11).
     pub variant: Variant,
     /// Connectivity of the support growth and of CLFIND; `None` = 8 in 2D, 26 in 3D.
     pub connectivity: Option<u32>,
@@ -135,7 +136,7 @@ impl Documented for SupportClumpsParams {
 }
 
 /// The `min_pix` in force for a map of `n_planes` planes: the explicit value, else
-/// `SUPPORT_CLUMPS_MIN_PIX_2D` in 2D and the 3D default of `clumpfind.md` §11.
+/// `SUPPORT_CLUMPS_MIN_PIX_2D` in 2D and the 3D default of `docs/methods/clumpfind.md` §11.
 fn effective_min_pix(min_pix: Option<usize>, n_planes: usize) -> usize {
     min_pix.unwrap_or(if n_planes > 1 {
         default_min_pix(n_planes)
@@ -144,9 +145,9 @@ fn effective_min_pix(min_pix: Option<usize>, n_planes: usize) -> usize {
     })
 }
 
-/// CLFIND on the support-connected κ map (`study.md` §1.1, steps 1–4; [`support_mask`]),
-/// registry name `"support-clumps"`. Needs `rec.support` of the map's shape. Peak position =
-/// κ-weighted centroid.
+/// CLFIND on the support-connected κ map (`docs/methods/study.md` §1.1, steps 1–4;
+/// [`support_mask`]), registry name `"support-clumps"`. Needs `rec.support` of the map's shape.
+/// Peak position = κ-weighted centroid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SupportClumps {
     params: SupportClumpsParams,

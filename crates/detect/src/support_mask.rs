@@ -1,5 +1,5 @@
-//! Steps 1–3 of the paper's 2D peak identification (`study.md` §1.1): the support-connected
-//! κ mask that CLFIND then runs on.
+//! Steps 1–3 of the paper's 2D peak identification (`docs/methods/study.md` §1.1): the
+//! support-connected κ mask that CLFIND then runs on.
 
 use crate::clumpfind_params::connectivity_axes;
 use crate::neighbourhood::Neighbourhood;
@@ -19,7 +19,7 @@ pub struct SupportMask {
     pub masked: Array3<f64>,
 }
 
-/// The support-connected mask of Leonard, Lanusse & Starck (2015), `study.md` §1.1:
+/// The support-connected mask of Leonard, Lanusse & Starck (2015), `docs/methods/study.md` §1.1:
 /// 1. S = support pixels (union over scales) with κ > 0 (project choice: a negative κ_min would
 ///    make the limit meaningless); κ_min = min over S of κ; κ_lim = min(κ_floor, κ_min/2)
 ///    (the paper's κ_floor = 3×10⁻³);

@@ -1,4 +1,5 @@
-//! Properties 1–8 of `clumpfind.md` ("Tests this spec implies") and the bad-input contract.
+//! Properties 1–8 of `docs/methods/clumpfind.md` ("Tests this spec implies") and the bad-input
+//! contract.
 
 use ndarray::{Array2, Array3, Axis};
 use proptest::prelude::*;
@@ -246,8 +247,8 @@ proptest! {
         apj in any::<bool>(),
     ) {
         // min_pix = 1 and no thin test: counts could otherwise change through the size cut
-        // (clumpfind.md §12.4). Which components of which level are new clumps depends only
-        // on connectivity, which transposition preserves, so the peak values agree as
+        // (docs/methods/clumpfind.md §12.4). Which components of which level are new clumps depends
+        // only on connectivity, which transposition preserves, so the peak values agree as
         // multisets (sorted by value they are equal vectors).
         let mut p = linear(0.25, 0.5, 1, if apj { Variant::Apj } else { Variant::Idl });
         p.centroid_weight = CentroidWeight::BackgroundSubtracted;
@@ -521,7 +522,7 @@ fn max_bad_drops_a_clump_along_a_masked_column() {
             .len(),
         0
     );
-    // NaN pixels are not "masked" for MaxBad (clumpfind.md §9.4).
+    // NaN pixels are not "masked" for MaxBad (docs/methods/clumpfind.md §9.4).
     let mut nan_map = map.clone();
     nan_map.column_mut(15).fill(f64::NAN);
     assert_eq!(

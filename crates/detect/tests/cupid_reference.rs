@@ -1,5 +1,5 @@
 //! Pixel-for-pixel parity with Starlink CUPID's ClumpFind on the golden label maps of
-//! `tests/data/clumpfind/` (`clumpfind.md`, "Tests this spec implies").
+//! `tests/data/clumpfind/` (`docs/methods/clumpfind.md`, "Tests this spec implies").
 
 use ndarray::{Array, Array3, Axis, Dimension};
 use serde_json::Value;
@@ -28,7 +28,8 @@ struct ReferenceCase {
 }
 
 /// Reads `NAME_input.npy` and `NAME_labels.npy`. The files' numpy axis 0 is CUPID's axis 0 = x,
-/// so a 2D file maps as v\[y\]\[x\] = npy\[x\]\[y\] and a 3D file as v\[p\]\[y\]\[x\] = npy\[x\]\[y\]\[p\].
+/// so a 2D file maps as v\[y\]\[x\] = npy\[x\]\[y\] and a 3D file as v\[p\]\[y\]\[x\] =
+/// npy\[x\]\[y\]\[p\].
 fn read_reference_case(name: &str) -> ReferenceCase {
     let cases: Value = serde_json::from_str(
         &std::fs::read_to_string(reference_dir().join("cases.json")).expect("cases.json"),
@@ -166,8 +167,8 @@ fn cupid_parity_blobs3d_apj_26_connected() {
 
 #[test]
 fn natural_tie_break_differs_from_cupid_on_noise() {
-    // clumpfind.md §6: measuring from the pixel instead of the neighbour changes assignments on
-    // noise fields; the CUPID-exact rule is what the golden maps need.
+    // docs/methods/clumpfind.md §6: measuring from the pixel instead of the neighbour changes
+    // assignments on noise fields; the CUPID-exact rule is what the golden maps need.
     let case = read_reference_case("noise2d_apj");
     let mut p = cupid_params(&case.entry);
     p.tie_break = wlmap_detect::TieBreak::Natural;

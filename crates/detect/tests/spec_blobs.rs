@@ -1,6 +1,6 @@
-//! The formula-defined blob tables of `clumpfind.md` ("Tests this spec implies"): clump counts
-//! and pixel counts exactly (they come from CUPID), raw-value centroids to the 3 printed
-//! decimals, peaks to the printed digits.
+//! The formula-defined blob tables of `docs/methods/clumpfind.md` ("Tests this spec implies"):
+//! clump counts and pixel counts exactly (they come from CUPID), raw-value centroids to the 3
+//! printed decimals, peaks to the printed digits.
 
 use ndarray::{Array2, Array3, Axis};
 use wlmap_detect::{
@@ -197,7 +197,7 @@ fn blobs2d_apj_delta_3_merges_the_close_pair() {
 
 #[test]
 fn blobs2d_apj_delta_4_separates_the_pair_again() {
-    // Levels 9, 5, 1: not monotonic in ΔT (clumpfind.md §12.1).
+    // Levels 9, 5, 1: not monotonic in ΔT (docs/methods/clumpfind.md §12.1).
     let p = table_params(4.0, Variant::Apj, None);
     assert_eq!(p.levels.descending(10.0).unwrap(), vec![9.0, 5.0, 1.0]);
     let r = clumpfind_2d(blobs2d().view(), None, &p).unwrap();

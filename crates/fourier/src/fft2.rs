@@ -10,7 +10,8 @@ use wlmap_core::{Error, Result};
 ///
 /// Forward: `F[k2][k1] = Σ_{y,x} f[y][x] e^{−2πi (k1 x/nx + k2 y/ny)}` (unnormalised).
 /// Inverse: the conjugate sum with the `1/(nx·ny)` factor, so `inverse(forward(f)) = f`
-/// (spec §0). Frequencies are in numpy `fftfreq` order on both axes ([`crate::fftfreq`]).
+/// (`docs/methods/reconstruction-2d.md` §0). Frequencies are in numpy `fftfreq` order on both axes
+/// ([`crate::fftfreq`]).
 ///
 /// The rustfft plans are built once; the plan is `Send + Sync` and cheap to share. Each call
 /// takes an [`Fft2Workspace`] (one per thread) and does not allocate once the workspace has

@@ -4,7 +4,7 @@ use ndarray::Array2;
 
 /// The frequency of each FFT index on an axis of length `n`, in cycles per pixel, in numpy
 /// `fftfreq` order: `i/n` for `i < ⌈n/2⌉`, `(i − n)/n` after, so for even `n` the index `n/2`
-/// is `−½` (spec §0).
+/// is `−½` (`docs/methods/reconstruction-2d.md` §0).
 pub fn fftfreq(n: usize) -> Vec<f64> {
     let half = n.div_ceil(2);
     (0..n)
@@ -29,7 +29,7 @@ pub fn signed_index(i: usize, n: usize) -> isize {
 
 /// `|k| = sqrt(k1² + k2²)` in cycles per pixel for every FFT index of a `[ny][nx]` array, in
 /// unshifted (fftfreq) order: `k1` along x (axis 1), `k2` along y (axis 0). No `fftshift`, so
-/// odd sizes are handled like even ones (spec §4.3).
+/// odd sizes are handled like even ones (`docs/methods/reconstruction-2d.md` §4.3).
 pub fn frequency_magnitude(ny: usize, nx: usize) -> Array2<f64> {
     let (fx, fy) = (fftfreq(nx), fftfreq(ny));
     Array2::from_shape_fn((ny, nx), |(y, x)| fx[x].hypot(fy[y]))

@@ -1,10 +1,11 @@
-//! Separable Gaussian smoothing of a map (the KS + Gaussian baseline, spec §3).
+//! Separable Gaussian smoothing of a map (the KS + Gaussian baseline,
+//! `docs/methods/reconstruction-2d.md` §3).
 
 use ndarray::{Array2, ArrayView2, ArrayViewMut2};
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Error, Result};
 
-/// Border of the Gaussian smoothing (spec §3).
+/// Border of the Gaussian smoothing (`docs/methods/reconstruction-2d.md` §3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SmoothBorder {
@@ -91,8 +92,8 @@ impl AxisTable {
 
 /// A Gaussian smoothing plan for `[ny][nx]` maps: σ in pixels, separable normalised 1D
 /// kernels truncated at `r = floor(4σ + 0.5)`, applied along x then y, with a periodic or
-/// half-sample-symmetric border (spec §3). `Send + Sync`; each thread owns a
-/// [`SmoothingWorkspace`].
+/// half-sample-symmetric border (`docs/methods/reconstruction-2d.md` §3). `Send + Sync`; each
+/// thread owns a [`SmoothingWorkspace`].
 #[derive(Debug, Clone)]
 pub struct GaussianSmoother {
     ny: usize,

@@ -1,4 +1,5 @@
-//! Kaiser–Squires inversion between shear and convergence on a periodic grid (spec §2).
+//! Kaiser–Squires inversion between shear and convergence on a periodic grid
+//! (`docs/methods/reconstruction-2d.md` §2).
 
 use crate::fft2::{Fft2, Fft2Workspace};
 use crate::frequencies::fftfreq;
@@ -7,7 +8,8 @@ use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Error, Result};
 
-/// How the Nyquist row/column of even-sized grids is treated (spec §2.3).
+/// How the Nyquist row/column of even-sized grids is treated (`docs/methods/reconstruction-2d.md`
+/// §2.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum NyquistPolicy {
@@ -22,7 +24,7 @@ pub enum NyquistPolicy {
     ZeroP2,
 }
 
-/// Where the data sit inside a zero-padded FFT grid (spec §2.4).
+/// Where the data sit inside a zero-padded FFT grid (`docs/methods/reconstruction-2d.md` §2.4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PadPlacement {
@@ -62,11 +64,13 @@ impl KsParams {
 /// `D(k) = (k1 + i k2)²/|k|² = P1 + i P2`, `P1 = (k1² − k2²)/|k|²`, `P2 = 2 k1 k2/|k|²`,
 /// `D(0) = 0`, tabulated once in unshifted order (k1 along x, k2 along y, cycles per pixel).
 ///
-/// - Forward (shear → convergence, §2.1): `κ̂ = D* γ̂`, i.e. `κ̂_E = P1 γ̂1 + P2 γ̂2`,
-///   `κ̂_B = P1 γ̂2 − P2 γ̂1` (B-mode sign of lenspack and pycs). Outputs have zero mean.
-/// - Inverse (convergence → shear, §2.2): `γ̂ = D κ̂`, i.e. `γ̂1 = P1 κ̂_E − P2 κ̂_B`,
-///   `γ̂2 = P2 κ̂_E + P1 κ̂_B`. As a real linear map on (E, B) ↔ (γ1, γ2) the inverse is the exact
-///   transpose (adjoint) of the forward for both policies and with padding.
+/// - Forward (shear → convergence, `docs/methods/reconstruction-2d.md` §2.1): `κ̂ = D* γ̂`, i.e.
+///   `κ̂_E = P1 γ̂1 + P2 γ̂2`, `κ̂_B = P1 γ̂2 − P2 γ̂1` (B-mode sign of lenspack and pycs). Outputs
+///   have zero mean.
+/// - Inverse (convergence → shear, `docs/methods/reconstruction-2d.md` §2.2): `γ̂ = D κ̂`, i.e.
+///   `γ̂1 = P1 κ̂_E − P2 κ̂_B`, `γ̂2 = P2 κ̂_E + P1 κ̂_B`. As a real linear map on (E, B) ↔ (γ1,
+///   γ2) the inverse is the exact transpose (adjoint) of the forward for both policies and with
+///   padding.
 ///
 /// Both policies run one complex FFT pair: `ZeroP2` uses the modified kernel (P2 = 0 where
 /// exactly one of k1, k2 is a Nyquist frequency). That is identical to lenspack's separate
@@ -127,8 +131,9 @@ impl KaiserSquires {
     }
 
     /// A plan that embeds the `[ny][nx]` map in a zero array of shape `pad = (py, px)`
-    /// (`py ≥ ny`, `px ≥ nx`), inverts there, and crops back (spec §2.4). Padding breaks
-    /// unitarity: noise is no longer white, so its levels must come from Monte-Carlo.
+    /// (`py ≥ ny`, `px ≥ nx`), inverts there, and crops back (`docs/methods/reconstruction-2d.md`
+    /// §2.4). Padding breaks unitarity: noise is no longer white, so its levels must come from
+    /// Monte-Carlo.
     pub fn with_padding(
         ny: usize,
         nx: usize,
@@ -351,9 +356,9 @@ impl KaiserSquires {
         Ok(())
     }
 
-    /// Shear → convergence (spec §2.1): `κ̂ = D* γ̂` with `γ = γ1 + iγ2`; `κ_E`, `κ_B` are the
-    /// real and imaginary parts of the inverse FFT. Outputs are written into `kappa_e`,
-    /// `kappa_b` (any layout); no allocation.
+    /// Shear → convergence (`docs/methods/reconstruction-2d.md` §2.1): `κ̂ = D* γ̂` with
+    /// `γ = γ1 + iγ2`; `κ_E`, `κ_B` are the real and imaginary parts of the inverse FFT. Outputs
+    /// are written into `kappa_e`, `kappa_b` (any layout); no allocation.
     pub fn shear_to_kappa_into(
         &self,
         gamma1: ArrayView2<f64>,
@@ -378,9 +383,9 @@ impl KaiserSquires {
         Ok((ke, kb))
     }
 
-    /// Convergence → shear (spec §2.2): `γ̂ = D κ̂` with `κ = κ_E + iκ_B`; `γ1`, `γ2` are the
-    /// real and imaginary parts of the inverse FFT. The adjoint of
-    /// [`KaiserSquires::shear_to_kappa_into`].
+    /// Convergence → shear (`docs/methods/reconstruction-2d.md` §2.2): `γ̂ = D κ̂` with
+    /// `κ = κ_E + iκ_B`; `γ1`, `γ2` are the real and imaginary parts of the inverse FFT. The
+    /// adjoint of [`KaiserSquires::shear_to_kappa_into`].
     pub fn kappa_to_shear_into(
         &self,
         kappa_e: ArrayView2<f64>,
@@ -440,9 +445,9 @@ impl KaiserSquires {
     }
 
     /// In place, complex shear `γ1 + iγ2` → complex convergence `κ_E + iκ_B`
-    /// (`κ = IFFT(D* FFT(γ))`, spec §2.1). For complex fields that are not of the form
-    /// (real, real) — e.g. inside Wiener or GLIMPSE iterations — this is the linear operator
-    /// `γ ↦ F⁻¹ D* F γ` itself.
+    /// (`κ = IFFT(D* FFT(γ))`, `docs/methods/reconstruction-2d.md` §2.1). For complex fields that
+    /// are not of the form (real, real) — e.g. inside Wiener or GLIMPSE iterations — this is the
+    /// linear operator `γ ↦ F⁻¹ D* F γ` itself.
     pub fn shear_to_kappa_complex(
         &self,
         field: ArrayViewMut2<Complex64>,
@@ -451,9 +456,9 @@ impl KaiserSquires {
         self.run_complex(field, ws, true)
     }
 
-    /// In place, complex convergence → complex shear (`γ = IFFT(D FFT(κ))`, spec §2.2); the
-    /// adjoint (and, for `Complex` without padding, the inverse on zero-mean fields) of
-    /// [`KaiserSquires::shear_to_kappa_complex`].
+    /// In place, complex convergence → complex shear (`γ = IFFT(D FFT(κ))`,
+    /// `docs/methods/reconstruction-2d.md` §2.2); the adjoint (and, for `Complex` without padding,
+    /// the inverse on zero-mean fields) of [`KaiserSquires::shear_to_kappa_complex`].
     pub fn kappa_to_shear_complex(
         &self,
         field: ArrayViewMut2<Complex64>,
@@ -644,7 +649,8 @@ mod tests {
 
     #[test]
     fn zero_p2_is_not_unitary_on_even_grids() {
-        // Spec §2.3: round-trip errors of 0.1–0.4 on white unit noise, on the Nyquist lines.
+        // `docs/methods/reconstruction-2d.md` §2.3: round-trip errors of 0.1–0.4 on white unit
+        // noise, on the Nyquist lines.
         let ks = KaiserSquires::new(32, 32, NyquistPolicy::ZeroP2).unwrap();
         let (g1, g2) = (noise(32, 32, 5), noise(32, 32, 6));
         let (ke, kb) = ks.shear_to_kappa(g1.view(), g2.view()).unwrap();

@@ -1,10 +1,10 @@
 //! # wlmap-fourier
 //!
-//! Fourier-space building blocks of the 2D mass-mapping methods (spec `reconstruction-2d.md`
-//! §0, §2, §3): a reusable 2D complex FFT plan ([`Fft2`]), Kaiser–Squires inversion with
-//! explicit Nyquist and padding policies ([`KaiserSquires`]), the reduced-shear iteration,
-//! separable Gaussian smoothing ([`GaussianSmoother`]) with its noise factor and scale
-//! conversions, and isotropic power spectra.
+//! Fourier-space building blocks of the 2D mass-mapping methods
+//! (`docs/methods/reconstruction-2d.md` §0, §2, §3): a reusable 2D complex FFT plan ([`Fft2`]),
+//! Kaiser–Squires inversion with explicit Nyquist and padding policies ([`KaiserSquires`]), the
+//! reduced-shear iteration, separable Gaussian smoothing ([`GaussianSmoother`]) with its noise
+//! factor and scale conversions, and isotropic power spectra.
 //!
 //! Conventions: maps are `[y][x]`; forward FFT unnormalised, inverse with `1/N_pix`;
 //! frequencies in cycles per pixel in numpy `fftfreq` order, k1 along x (axis 1), k2 along y

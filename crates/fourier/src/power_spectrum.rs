@@ -1,4 +1,5 @@
-//! Isotropic (annulus-averaged) power spectrum of a map (spec §0, §4.4).
+//! Isotropic (annulus-averaged) power spectrum of a map (`docs/methods/reconstruction-2d.md` §0,
+//! §4.4).
 
 use crate::fft2::{Fft2, Fft2Workspace};
 use crate::frequencies::signed_index;
@@ -7,10 +8,10 @@ use num_complex::Complex64;
 use wlmap_core::{Error, Result};
 
 /// Annuli of width `1/N` in |k| (cycles per pixel) on a `[ny][nx]` FFT grid, `N = max(nx, ny)`:
-/// frequency `k` falls in bin `floor(|k| N)` (the pycs `Nearest` index, spec §4.3–§4.4). Bin
-/// `i` covers `i/N ≤ |k| < (i + 1)/N`. The index is computed from the integer frequency
-/// indices with an exact integer square root, so lattice points on a bin edge (e.g.
-/// `(3, 4)/N` → bin 5) are never misplaced by rounding.
+/// frequency `k` falls in bin `floor(|k| N)` (the pycs `Nearest` index,
+/// `docs/methods/reconstruction-2d.md` §4.3–§4.4). Bin `i` covers `i/N ≤ |k| < (i + 1)/N`. The
+/// index is computed from the integer frequency indices with an exact integer square root, so
+/// lattice points on a bin edge (e.g. `(3, 4)/N` → bin 5) are never misplaced by rounding.
 #[derive(Debug, Clone)]
 pub struct IsotropicBinning {
     ny: usize,
@@ -109,7 +110,7 @@ impl IsotropicBinning {
 
     /// Isotropic spectrum `P_i = mean_{k ∈ annulus i} |F[k]|² / N_pix` from an already
     /// computed unnormalised FFT `fourier` (`[ny][nx]`, unshifted). With this normalisation
-    /// white noise of variance σ² has `P = σ²` (spec §0).
+    /// white noise of variance σ² has `P = σ²` (`docs/methods/reconstruction-2d.md` §0).
     pub fn power_of_fourier(&self, fourier: ArrayView2<Complex64>) -> Result<Vec<f64>> {
         if fourier.dim() != (self.ny, self.nx) {
             return Err(Error::Shape(format!(
@@ -132,10 +133,10 @@ impl IsotropicBinning {
     }
 }
 
-/// Isotropic power spectrum of a real map (spec §4.4 `Estimated`): `P_i` = mean over the
-/// annulus `floor(|k| N) = i` of `|F[k]|²/N_pix` (forward FFT unnormalised, `N = max(nx, ny)`).
-/// Index `i` ↔ `|k| ∈ [i/N, (i+1)/N)` cycles per pixel. Allocating convenience (plans an FFT);
-/// for repeated use, keep an [`Fft2`] and an [`IsotropicBinning`] and call
+/// Isotropic power spectrum of a real map (`docs/methods/reconstruction-2d.md` §4.4 `Estimated`):
+/// `P_i` = mean over the annulus `floor(|k| N) = i` of `|F[k]|²/N_pix` (forward FFT unnormalised,
+/// `N = max(nx, ny)`). Index `i` ↔ `|k| ∈ [i/N, (i+1)/N)` cycles per pixel. Allocating convenience
+/// (plans an FFT); for repeated use, keep an [`Fft2`] and an [`IsotropicBinning`] and call
 /// [`isotropic_power_spectrum_with`].
 pub fn isotropic_power_spectrum(map: ArrayView2<f64>) -> Result<Vec<f64>> {
     let (ny, nx) = map.dim();

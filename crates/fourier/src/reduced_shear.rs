@@ -1,4 +1,5 @@
-//! Kaiser–Squires from reduced shear g = γ/(1 − κ), by fixed-point iteration (spec §2.5).
+//! Kaiser–Squires from reduced shear g = γ/(1 − κ), by fixed-point iteration
+//! (`docs/methods/reconstruction-2d.md` §2.5).
 
 use crate::kaiser_squires::{KaiserSquires, KsWorkspace};
 use ndarray::{Array2, ArrayView2, ArrayViewMut2, Zip};
@@ -67,8 +68,8 @@ pub struct ReducedShearOutcome {
     pub converged: bool,
 }
 
-/// Convergence from reduced shear (spec §2.5): starting from κ = 0, iterate
-/// `γ = (1 − min(κ_E, cap)) g`, `(κ_E, κ_B) = KS(γ)` until `max |Δκ_E| < tolerance`
+/// Convergence from reduced shear (`docs/methods/reconstruction-2d.md` §2.5): starting from κ = 0,
+/// iterate `γ = (1 − min(κ_E, cap)) g`, `(κ_E, κ_B) = KS(γ)` until `max |Δκ_E| < tolerance`
 /// (or `max_iterations`). Writes the final `κ_E`, `κ_B`; allocates four maps per call (it is
 /// called once per reconstruction). Non-convergence is reported in the outcome, not an error.
 #[allow(clippy::too_many_arguments)]

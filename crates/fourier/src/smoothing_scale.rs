@@ -1,4 +1,5 @@
-//! Conversions between the conventions for a Gaussian smoothing scale (spec §3).
+//! Conversions between the conventions for a Gaussian smoothing scale
+//! (`docs/methods/reconstruction-2d.md` §3).
 //!
 //! Kernel `exp(−r²/2σ²)`; the "θ_G" convention writes `exp(−r²/θ_G²)`, so `σ = θ_G/√2`;
 //! `FWHM = 2 sqrt(2 ln 2) σ ≈ 2.35482 σ`. Angles at interfaces are arcmin; σ is used in pixels

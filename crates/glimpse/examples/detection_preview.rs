@@ -1,6 +1,6 @@
 //! A rough preview of detection behaviour (not the study's detector): 26-connected
 //! components of δ ≥ 1, density-weighted centroids, "true" if the centroid lies in
-//! 30 ≤ x, y ≤ 34, false ones within 4 pixels of an edge discarded (`study.md` §1.2).
+//! 30 ≤ x, y ≤ 34, false ones within 4 pixels of an edge discarded (`docs/methods/study.md` §1.2).
 //! `cargo run --release -p wlmap-glimpse --example detection_preview [realisations]`
 
 #[path = "../tests/common/mod.rs"]

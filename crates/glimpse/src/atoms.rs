@@ -5,7 +5,7 @@
 //! pixels at θ. The gen-1 synthesis (sum of bands) would represent it by a single pixel
 //! (its atoms are Diracs), which cannot carry the mass of an extended cluster: on the
 //! noise-free 2×10¹⁴ h⁻¹M☉ field a Dirac-support fit recovers ~16 % of the mass. The atoms
-//! here are those of the gen-2 synthesis of `reconstruction-2d.md` §1.4 (Sparse2D's
+//! here are those of the gen-2 synthesis of `docs/methods/reconstruction-2d.md` §1.4 (Sparse2D's
 //! `rec_adjoint`): band j ↦ φ_j = H_0 H_1 ⋯ H_{j−1} δ_θ, the B3-spline scaling function of
 //! level j (a Dirac for j = 0), periodic, separable, non-negative and of unit sum. With
 //! non-negative amplitudes δ = Σ a_p φ_p ≥ 0 exactly, and δ = 0.0 exactly outside the

@@ -1,5 +1,5 @@
-//! The fast data term on periodic, unmasked grids (`glimpse.md` §5): with homogeneous noise
-//! per bin and the unitary `Complex` KS operator, R†WRδ = M(δ − δ̄) pixel by pixel, so the
+//! The fast data term on periodic, unmasked grids (`docs/methods/glimpse.md` §5): with homogeneous
+//! noise per bin and the unitary `Complex` KS operator, R†WRδ = M(δ − δ̄) pixel by pixel, so the
 //! gradient and the objective need no FFT once b = R†Wγ is known.
 
 use crate::LineOfSight;
@@ -39,7 +39,7 @@ pub fn normal_apply_fast(los: &LineOfSight, npix: usize, delta: &[f64], out: &mu
     }
 }
 
-/// ∇f(δ) = M[δ(θ) − δ̄] − b(θ) (`glimpse.md` §5).
+/// ∇f(δ) = M[δ(θ) − δ̄] − b(θ) (`docs/methods/glimpse.md` §5).
 pub fn gradient_fast(los: &LineOfSight, npix: usize, delta: &[f64], b: &[f64], out: &mut [f64]) {
     normal_apply_fast(los, npix, delta, out);
     for (o, &bv) in out.iter_mut().zip(b) {
@@ -48,8 +48,8 @@ pub fn gradient_fast(los: &LineOfSight, npix: usize, delta: &[f64], b: &[f64], o
 }
 
 /// f(δ) = ½ Σ_i σ_i⁻² ‖γ_i‖² − ⟨b, δ⟩ + ½ Σ_θ (δ(θ) − δ̄)ᵀ M (δ(θ) − δ̄), with
-/// `gamma_norm2 = Σ_i σ_i⁻² ‖γ_i‖²` (both components) (`glimpse.md` §5). `scratch` holds
-/// `n_planes · npix` values.
+/// `gamma_norm2 = Σ_i σ_i⁻² ‖γ_i‖²` (both components) (`docs/methods/glimpse.md` §5). `scratch`
+/// holds `n_planes · npix` values.
 pub fn data_term_fast(
     los: &LineOfSight,
     npix: usize,
@@ -77,9 +77,10 @@ mod tests {
 
     #[test]
     fn fast_gradient_and_objective_equal_the_fft_operator() {
-        // Spec §5: the fast path must reproduce −R†W(γ − Rδ) and f to rounding on random δ
-        // (with non-zero plane means) and γ. Both sides are O(1) sums of ~10⁵ terms through
-        // FFTs of unit-modulus kernels: rounding ~1e-15 relative, so 1e-12 is the spec bound.
+        // `docs/methods/glimpse.md` §5: the fast path must reproduce −R†W(γ − Rδ) and f to rounding
+        // on random δ (with non-zero plane means) and γ. Both sides are O(1) sums of ~10⁵ terms
+        // through FFTs of unit-modulus kernels: rounding ~1e-15 relative, so 1e-12 is the spec
+        // bound.
         let mut rng = Pcg64::seed_from_u64(5);
         let (nb, nl, ny, nx) = (6, 4, 16, 16);
         let q = Array2::from_shape_fn((nb, nl), |(i, l)| 1e-3 * (1.0 + i as f64 + (i * l) as f64));

@@ -1,6 +1,6 @@
 //! The straightforward forward operator of the binned 3D lensing model and its adjoint, with
-//! FFTs (`glimpse.md` §4): (Rδ)_i = P(Σ_ℓ Q_iℓ δ_ℓ), (R†g)_ℓ = Σ_i Q_iℓ κ_E[g_i], and the
-//! weighted data term f(δ) = ½ Σ_i Σ_θ W_i(θ) |γ_i(θ) − (Rδ)_i(θ)|².
+//! FFTs (`docs/methods/glimpse.md` §4): (Rδ)_i = P(Σ_ℓ Q_iℓ δ_ℓ), (R†g)_ℓ = Σ_i Q_iℓ κ_E[g_i], and
+//! the weighted data term f(δ) = ½ Σ_i Σ_θ W_i(θ) |γ_i(θ) − (Rδ)_i(θ)|².
 
 use ndarray::{Array2, Array3, ArrayView3, ArrayViewMut3, Axis};
 use num_complex::Complex64;
@@ -189,7 +189,7 @@ impl FftOperator {
         Ok(())
     }
 
-    /// (Rδ)_i = IFFT[D · FFT(Σ_ℓ Q_iℓ δ_ℓ)] for every bin (`glimpse.md` §4).
+    /// (Rδ)_i = IFFT[D · FFT(Σ_ℓ Q_iℓ δ_ℓ)] for every bin (`docs/methods/glimpse.md` §4).
     pub fn forward(
         &self,
         delta: ArrayView3<f64>,
@@ -306,7 +306,7 @@ impl FftOperator {
         }
     }
 
-    /// f(δ) = ½ Σ_i Σ_θ W_i(θ) |γ_i(θ) − (Rδ)_i(θ)|² (`glimpse.md` §4).
+    /// f(δ) = ½ Σ_i Σ_θ W_i(θ) |γ_i(θ) − (Rδ)_i(θ)|² (`docs/methods/glimpse.md` §4).
     pub fn data_term(
         &self,
         delta: ArrayView3<f64>,

@@ -24,7 +24,7 @@ pub trait GramColumns {
     fn diagonal_estimate(&self, atom: &Atom) -> f64;
 }
 
-/// Fast path (`glimpse.md` §5): R†WR = M ⊗ (I − 11ᵀ/N_pix), so
+/// Fast path (`docs/methods/glimpse.md` §5): R†WR = M ⊗ (I − 11ᵀ/N_pix), so
 /// H_pq = M_{ℓp ℓq} (⟨φ_p, φ_q⟩ − 1/N_pix) (each atom has unit sum).
 pub struct FastGram<'a> {
     los: &'a LineOfSight,

@@ -2,11 +2,11 @@
 //!
 //! GLIMPSE 3D sparse mass mapping (Leonard, Lanusse & Starck 2014, 2015): the density contrast
 //! δ on lens planes (default 20 over 0 < z < 2) from shear in tomographic bins, with the
-//! binned linear lensing model γ_i = P(Σ_ℓ Q_iℓ δ_ℓ) + n_i (`glimpse.md` §1–§5) and a
+//! binned linear lensing model γ_i = P(Σ_ℓ Q_iℓ δ_ℓ) + n_i (`docs/methods/glimpse.md` §1–§5) and a
 //! starlet-per-plane × Dirac-in-z dictionary.
 //!
-//! Following `glimpse.md` §14 (which supersedes the plain FISTA scheme of §8–§9), the paper's
-//! kσ is a **significance test**, not an ℓ1 weight:
+//! Following `docs/methods/glimpse.md` §14 (which supersedes the plain FISTA scheme of §8–§9), the
+//! paper's kσ is a **significance test**, not an ℓ1 weight:
 //! 1. the starlet coefficients of the gradient step (the residual R†W(γ − Rδ)) are tested
 //!    against k σ_{j,ℓ} per band and plane (σ analytic for homogeneous noise, Monte-Carlo
 //!    otherwise), the coarse band excluded; significant coefficients accumulate into the

@@ -1,5 +1,5 @@
-//! The line-of-sight algebra of the binned 3D lensing model (`glimpse.md` §3.4, §5, §14):
-//! the normal matrix M = QᵀS⁻¹Q, its eigen-decomposition (equivalently the SVD of S^{-1/2}Q),
+//! The line-of-sight algebra of the binned 3D lensing model (`docs/methods/glimpse.md` §3.4, §5,
+//! §14): the normal matrix M = QᵀS⁻¹Q, its eigen-decomposition (equivalently the SVD of S^{-1/2}Q),
 //! λ_max(M) and the per-plane diagonal.
 
 use crate::symmetric_eigen::symmetric_eigen;
@@ -89,12 +89,13 @@ impl LineOfSight {
     }
 
     /// λ_max(M): the Lipschitz constant L = ‖W^{1/2}R‖² of the data term under the fast-path
-    /// conditions (the mean mode has zero gain, `glimpse.md` §8.1).
+    /// conditions (the mean mode has zero gain, `docs/methods/glimpse.md` §8.1).
     pub fn lambda_max(&self) -> f64 {
         *self.eigenvalues.last().expect("at least one plane")
     }
 
-    /// sqrt(M_ℓℓ) per plane: the pixel noise of plane ℓ of R†Wn for white noise n (§7.1).
+    /// sqrt(M_ℓℓ) per plane: the pixel noise of plane ℓ of R†Wn for white noise n
+    /// (`docs/methods/glimpse.md` §7.1).
     pub fn sqrt_diagonal(&self) -> Vec<f64> {
         (0..self.n_lp).map(|l| self.m(l, l).sqrt()).collect()
     }

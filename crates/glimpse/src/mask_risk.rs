@@ -3,9 +3,9 @@
 //!
 //! With a mask, a coefficient next to it is measured with less information: the Fisher
 //! information of the atom it brings into the support, H_pp = ⟨φ_p, R†WR φ_p⟩, drops. The
-//! fit has no shrinkage (`glimpse.md` §14), so a false atom's amplitude is its coefficient
-//! divided by H_pp, and its expected contribution to the squared map error, at a test of
-//! significance k, is ∝ h(k)/H_pp with
+//! fit has no shrinkage (`docs/methods/glimpse.md` §14), so a false atom's amplitude is its
+//! coefficient divided by H_pp, and its expected contribution to the squared map error, at a test
+//! of significance k, is ∝ h(k)/H_pp with
 //!
 //! h(t) = ∫_t^∞ u² φ(u) du = t φ(t) + Q(t)   (φ, Q: standard normal density and upper tail).
 //!

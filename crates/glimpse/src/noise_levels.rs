@@ -1,5 +1,5 @@
-//! Noise levels of the significance test (`glimpse.md` §7): the standard deviation of each
-//! starlet coefficient of R†Wn for pure noise n, per (plane, band), analytically for
+//! Noise levels of the significance test (`docs/methods/glimpse.md` §7): the standard deviation of
+//! each starlet coefficient of R†Wn for pure noise n, per (plane, band), analytically for
 //! homogeneous noise and by Monte-Carlo propagation through the operator actually used.
 //!
 //! Internally the levels are in units of b = R†Wγ; those of the gradient step z = y − μ∇f
@@ -48,24 +48,25 @@ impl NoiseLevels {
     }
 }
 
-/// Analytic levels for homogeneous noise (§7.1): b_n is white in each plane with plane-to-plane
-/// covariance M, so σ_{j,ℓ} = sqrt(M_ℓℓ) ν_j with ν_j the periodic-grid starlet norms
-/// (`nu` holds the J wavelet bands). `[plane][band]`.
+/// Analytic levels for homogeneous noise (`docs/methods/glimpse.md` §7.1): b_n is white in each
+/// plane with plane-to-plane covariance M, so σ_{j,ℓ} = sqrt(M_ℓℓ) ν_j with ν_j the periodic-grid
+/// starlet norms (`nu` holds the J wavelet bands). `[plane][band]`.
 pub fn analytic_levels(los: &LineOfSight, nu: &[f64]) -> Array2<f64> {
     let s = los.sqrt_diagonal();
     Array2::from_shape_fn((s.len(), nu.len()), |(l, j)| s[l] * nu[j])
 }
 
 /// Exact per-pixel levels for per-pixel weights W_i(θ) (masks, variable counts): the
-/// expectation of the Monte-Carlo estimate of §7.2, without its sampling noise.
+/// expectation of the Monte-Carlo estimate of `docs/methods/glimpse.md` §7.2, without its sampling
+/// noise.
 ///
 /// For independent Gaussian components of variance σ_i(θ)² = 1/W_i(θ), W_i n_i has
 /// per-component variance W_i(θ), and band j of κ_E[W_i n_i] is C_j ⊛ (W_i n_i) (real part)
 /// with the complex kernel C_j = F⁻¹(ψ̂_j D*), ψ_j the band-j starlet filter. Hence
 /// Var α_{j,ℓ}(θ) = Σ_i Q_iℓ² (G_j ⊛ W_i)(θ) = (G_j ⊛ V_ℓ)(θ), G_j = |C_j|²,
-/// V_ℓ = Σ_i Q_iℓ² W_i. For homogeneous weights this reduces to M_ℓℓ ν_j² (§7.1). Each
-/// (plane, band) map is floored at 10 % of its maximum, as the Monte-Carlo maps.
-/// `weights` is `[bin][y][x]`, `q` is `[bin][plane]`. `[plane][band][y][x]`.
+/// V_ℓ = Σ_i Q_iℓ² W_i. For homogeneous weights this reduces to M_ℓℓ ν_j²
+/// (`docs/methods/glimpse.md` §7.1). Each (plane, band) map is floored at 10 % of its maximum, as
+/// the Monte-Carlo maps. `weights` is `[bin][y][x]`, `q` is `[bin][plane]`. `[plane][band][y][x]`.
 pub fn analytic_levels_per_pixel(
     weights: &Array3<f64>,
     q: &Array2<f64>,
@@ -170,7 +171,7 @@ pub struct MonteCarloLevels {
 
 /// Draws noise realisation `r`: per bin, γ1 then γ2, rows then columns, N(0, σ²) with σ from
 /// `sigma(bin, pixel)` (0 for masked pixels: the draw is still consumed so that the stream does
-/// not depend on the mask). Seed: `stream_seed(seed, 0, r, 2)` (`conventions.md`).
+/// not depend on the mask). Seed: `stream_seed(seed, 0, r, 2)` (`docs/conventions.md`).
 pub fn draw_noise(
     seed: u64,
     r: u64,
@@ -195,10 +196,10 @@ pub fn draw_noise(
 }
 
 /// Propagates `n_mc` noise realisations through b_n = R†Wn (`op`, whose weights must be
-/// σ⁻² of the same `sigma`) and the starlet analysis of every plane (§7.2). `pooled`: one level
-/// per (plane, band), σ² = mean over realisations and pixels of α², with standard errors from
-/// the scatter of the per-realisation means; otherwise per-pixel maps sqrt(mean_r α_r(θ)²),
-/// each (plane, band) map floored at 10 % of its maximum.
+/// σ⁻² of the same `sigma`) and the starlet analysis of every plane (`docs/methods/glimpse.md`
+/// §7.2). `pooled`: one level per (plane, band), σ² = mean over realisations and pixels of α², with
+/// standard errors from the scatter of the per-realisation means; otherwise per-pixel maps
+/// sqrt(mean_r α_r(θ)²), each (plane, band) map floored at 10 % of its maximum.
 #[allow(clippy::too_many_arguments)]
 pub fn monte_carlo_levels(
     op: &FftOperator,

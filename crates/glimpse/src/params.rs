@@ -1,16 +1,16 @@
-//! GLIMPSE parameters, their defaults and validation (`glimpse.md` §13, §14).
+//! GLIMPSE parameters, their defaults and validation (`docs/methods/glimpse.md` §13, §14).
 
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Error, ParamDoc, Result};
 
 /// How the per-(plane, band) noise levels σ_{j,ℓ} of the significance test are obtained
-/// (`glimpse.md` §7).
+/// (`docs/methods/glimpse.md` §7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Thresholds {
-    /// Analytic: σ = sqrt(M_ℓℓ) ν_j where the noise is homogeneous in every bin (§7.1), the
-    /// exact per-pixel variance (the expectation of the Monte-Carlo estimate of §7.2) for
-    /// per-pixel noise. `"auto"`.
+    /// Analytic: σ = sqrt(M_ℓℓ) ν_j where the noise is homogeneous in every bin
+    /// (`docs/methods/glimpse.md` §7.1), the exact per-pixel variance (the expectation of the
+    /// Monte-Carlo estimate of `docs/methods/glimpse.md` §7.2) for per-pixel noise. `"auto"`.
     #[default]
     Auto,
     /// The same as `auto` (kept as an explicit choice). `"analytic"`.
@@ -25,9 +25,9 @@ pub enum Thresholds {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Operator {
-    /// The line-of-sight normal matrix M = QᵀS⁻¹Q of §5 whenever its conditions hold
-    /// (periodic grid, `Complex` KS, homogeneous noise in every bin), the FFT operator
-    /// otherwise. `"auto"`.
+    /// The line-of-sight normal matrix M = QᵀS⁻¹Q of `docs/methods/glimpse.md` §5 whenever its
+    /// conditions hold (periodic grid, `Complex` KS, homogeneous noise in every bin), the FFT
+    /// operator otherwise. `"auto"`.
     #[default]
     Auto,
     /// Always the straightforward FFT operator R†WR (reference and masked-data path). `"fft"`.
@@ -146,7 +146,7 @@ impl Preconditioner {
 }
 
 /// Parameters of [`crate::Glimpse`]. Defaults: the paper's k = 4, 6 scales, 20 lens planes on
-/// 0 < z < 2, positivity; the solver settings are project choices (`glimpse.md` §14).
+/// 0 < z < 2, positivity; the solver settings are project choices (`docs/methods/glimpse.md` §14).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GlimpseParams {

@@ -20,15 +20,15 @@ use wlmap_core::{
 use wlmap_cosmo::{efficiency_matrix, pdf_integral, Distances, LensPlanes};
 use wlmap_starlet::{coarse_norm_mean_removed, Border, Generation, Starlet};
 
-/// Power-iteration stopping rule of `glimpse.md` §8.1.
+/// Power-iteration stopping rule of `docs/methods/glimpse.md` §8.1.
 const POWER_TOL: f64 = 1e-9;
 const POWER_MAX_ITER: usize = 1000;
 /// Relative agreement below which per-bin σ of the data count as the survey's.
 const SIGMA_MATCH: f64 = 1e-12;
 
-/// The survey-dependent part of GLIMPSE (`glimpse.md` §11): Q and the line-of-sight algebra,
-/// the starlet plan and its exact noise norms, the synthesis atoms and their overlap tables,
-/// the FFT operator, the step size from power iteration and the noise levels of the
+/// The survey-dependent part of GLIMPSE (`docs/methods/glimpse.md` §11): Q and the line-of-sight
+/// algebra, the starlet plan and its exact noise norms, the synthesis atoms and their overlap
+/// tables, the FFT operator, the step size from power iteration and the noise levels of the
 /// significance test. Immutable and `Send + Sync`: one plan serves many threads.
 #[derive(Debug, Clone)]
 pub struct GlimpsePlan {
@@ -241,7 +241,7 @@ impl GlimpsePlan {
         (&self.nu, self.nu_coarse_mean_removed)
     }
 
-    /// Analytic σ_{j,ℓ} of the gradient step (μ sqrt(M_ℓℓ) ν_j, `glimpse.md` §7.1),
+    /// Analytic σ_{j,ℓ} of the gradient step (μ sqrt(M_ℓℓ) ν_j, `docs/methods/glimpse.md` §7.1),
     /// `[plane][band]`.
     pub fn analytic_thresholds(&self) -> Array2<f64> {
         self.analytic.mapv(|v| v * self.step())
@@ -263,7 +263,7 @@ impl GlimpsePlan {
     }
 
     /// Per-plane pixel noise of the gradient step for pure-noise input, μ sqrt(M_ℓℓ)
-    /// (`glimpse.md` §10; this is what is reported as `noise_sigma`).
+    /// (`docs/methods/glimpse.md` §10; this is what is reported as `noise_sigma`).
     pub fn gradient_step_noise(&self) -> Vec<f64> {
         let mu = self.step();
         self.los.sqrt_diagonal().iter().map(|s| mu * s).collect()

@@ -1,5 +1,5 @@
 //! Largest eigenvalue of the data-term Hessian R†WR by power iteration on the operator actually
-//! used (`glimpse.md` §8.1).
+//! used (`docs/methods/glimpse.md` §8.1).
 
 use crate::seeds::{stream_seed, PURPOSE_POWER_ITERATION};
 use rand::SeedableRng;

@@ -1,4 +1,4 @@
-//! Reproducible seeds of the plan's draws (`conventions.md`, "Seeds"): the shared SplitMix64
+//! Reproducible seeds of the plan's draws (`docs/conventions.md`, "Seeds"): the shared SplitMix64
 //! recipe of wlmap-core, with the purposes GLIMPSE uses. Draws made once per plan use field 0
 //! and the draw index as the realisation.
 

@@ -1,6 +1,6 @@
-//! The GLIMPSE iteration as required by `glimpse.md` §14: the kσ threshold is a significance
-//! test on the starlet coefficients of the gradient step, the multiresolution support is
-//! accumulated over rounds, and the amplitudes are fitted to the data on the support by exact
+//! The GLIMPSE iteration as required by `docs/methods/glimpse.md` §14: the kσ threshold is a
+//! significance test on the starlet coefficients of the gradient step, the multiresolution support
+//! is accumulated over rounds, and the amplitudes are fitted to the data on the support by exact
 //! non-negative least squares, without shrinkage.
 //!
 //! Round n (δ⁰ = 0):
@@ -36,7 +36,7 @@ use wlmap_starlet::{Starlet, StarletWorkspace};
 /// Which Hessian R†WR the fit uses.
 #[derive(Clone, Copy)]
 pub enum DataTerm<'a> {
-    /// M ⊗ (I − 11ᵀ/N) (§5).
+    /// M ⊗ (I − 11ᵀ/N) (`docs/methods/glimpse.md` §5).
     Fast(&'a LineOfSight),
     /// The FFT operator with its weights.
     Fft(&'a FftOperator),

@@ -1,5 +1,5 @@
-//! Acceptance on noise-free paper fields (`glimpse.md` §14): position, plane and mass of the
-//! reconstructed cluster, and a certified fit.
+//! Acceptance on noise-free paper fields (`docs/methods/glimpse.md` §14): position, plane and mass
+//! of the reconstructed cluster, and a certified fit.
 
 mod common;
 
@@ -62,7 +62,7 @@ fn noiseless_clusters_peak_at_the_centre_in_the_right_plane() {
 #[test]
 fn insignificant_clusters_leave_an_exactly_empty_map() {
     // The noise-free 2×10¹⁴ cluster at z = 0.75 has a best single-coefficient S/N of 2.3 in
-    // the first gradient step (glimpse.md §14 item 8): nothing passes k = 4, so δ ≡ 0.
+    // the first gradient step (docs/methods/glimpse.md §14 item 8): nothing passes k = 4, so δ ≡ 0.
     let rec = reconstruct(2e14, 0.75);
     assert!(rec.map.iter().all(|&v| v == 0.0));
     assert_eq!(rec.diagnostic("atoms"), Some(0.0));

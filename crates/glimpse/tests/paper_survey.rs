@@ -31,8 +31,8 @@ fn gauss(rng: &mut Pcg64) -> f64 {
 #[test]
 fn lambda_max_and_plane_norms_match_the_reference() {
     let los = plan().line_of_sight();
-    // Reference: glimpse.md §3.4, 10 significant digits (rounding 2e-10 relative); Q is
-    // accurate to ≲ 1e-8 relative (wlmap-cosmo), so λ_max agrees to ~1e-8.
+    // Reference: docs/methods/glimpse.md §3.4, 10 significant digits (rounding 2e-10 relative); Q
+    // is accurate to ≲ 1e-8 relative (wlmap-cosmo), so λ_max agrees to ~1e-8.
     let lmax = los.lambda_max();
     eprintln!(
         "lambda_max = {lmax:.12}, rel. diff to reference {:.2e}",
@@ -52,7 +52,7 @@ fn lambda_max_and_plane_norms_match_the_reference() {
     // level of λ_max.
     let ev = los.eigenvalues();
     assert!(ev[0] < 1e-12 * lmax);
-    // Second eigenvalue ≈ 0.080 λ_max (glimpse.md, tests §5).
+    // Second eigenvalue ≈ 0.080 λ_max (docs/methods/glimpse.md, tests §5).
     assert!((ev[ev.len() - 2] / lmax - 0.080).abs() < 0.001);
 }
 
@@ -168,8 +168,8 @@ fn dictionary_synthesis_is_adjoint_to_its_projection() {
 
 #[test]
 fn fast_path_equals_the_fft_operator_on_the_paper_geometry() {
-    // glimpse.md §5 / tests §4: gradients and f on random δ (non-zero plane means) and γ
-    // agree to 1e-12 relative (FFT rounding ~1e-15 on O(1) quantities).
+    // docs/methods/glimpse.md §5 / tests §4: gradients and f on random δ (non-zero plane means) and
+    // γ agree to 1e-12 relative (FFT rounding ~1e-15 on O(1) quantities).
     let p = plan();
     let op = p.fft_operator();
     let los = p.line_of_sight();
@@ -298,9 +298,9 @@ fn fast_and_fft_paths_give_the_same_reconstruction() {
 
 #[test]
 fn analytic_thresholds_match_the_spec_example() {
-    // glimpse.md §7.1: plane 3, μ = 1/λ_max: σ_j = 0.66687, 0.15022, 0.06401, 0.03086, 0.01587
-    // (five decimals: rounding ≤ 5e-6 absolute); coarse ν_J,eff = 0.0052107841 (μ sqrt(M_33)
-    // ν_J,eff = 0.00390).
+    // docs/methods/glimpse.md §7.1: plane 3, μ = 1/λ_max: σ_j = 0.66687, 0.15022, 0.06401, 0.03086,
+    // 0.01587 (five decimals: rounding ≤ 5e-6 absolute); coarse ν_J,eff = 0.0052107841 (μ
+    // sqrt(M_33) ν_J,eff = 0.00390).
     let t = plan().analytic_thresholds();
     let reference = [0.66687, 0.15022, 0.06401, 0.03086, 0.01587];
     for (j, r) in reference.iter().enumerate() {

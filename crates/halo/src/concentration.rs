@@ -1,10 +1,11 @@
-//! Concentration–mass relation (`simulation.md` §4).
+//! Concentration–mass relation (`docs/methods/simulation.md` §4).
 
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Error, Result};
 
 /// The project's non-linear mass M* in h⁻¹ M☉: δ_c(0)/σ(M*) = 1 for the z = 0 EH98 no-wiggle
-/// spectrum with σ8 = 0.80, n_s = 0.96, Ω_b = 0.044 (`simulation.md` §4, a documented constant).
+/// spectrum with σ8 = 0.80, n_s = 0.96, Ω_b = 0.044 (`docs/methods/simulation.md` §4, a documented
+/// constant).
 pub const M_STAR_PAPER: f64 = 2_804_142_842_187.479_5;
 
 /// Power-law concentration c(M, z) = c0/(1+z) · (M/M*)^{−β} (Coupon et al. 2012 form, as in

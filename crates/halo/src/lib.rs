@@ -3,8 +3,8 @@
 //! Dark-matter haloes for wlmap's cluster simulations: the Weinberg & Kamionkowski (2003)
 //! virial overdensity, the concentration–mass relation, and the lensing functions of the
 //! Takada & Jain (2003) truncated NFW profile (surface density Σ, mean Σ̄(<R), excess ΔΣ), in
-//! physical h-units (`simulation.md` §3–§5). Untruncated NFW functions (Wright & Brainerd 2000)
-//! are included as references.
+//! physical h-units (`docs/methods/simulation.md` §3–§5). Untruncated NFW functions (Wright &
+//! Brainerd 2000) are included as references.
 //!
 //! ```
 //! use wlmap_core::Cosmology;

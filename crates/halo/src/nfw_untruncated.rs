@@ -2,8 +2,8 @@
 //!
 //! Same normalisation as the truncated functions of [`crate::tj03_f`]: Σ = 2ρ_s r_s F_NFW(x),
 //! Σ̄(<R) = 4ρ_s r_s h_NFW(x)/x², ΔΣ = 2ρ_s r_s G_NFW(x). They are the c → ∞ limits of the TJ03
-//! functions and valid γ_t references only at R ≲ 0.3 r_vir (`simulation.md` §5.3); the
-//! simulation never uses them.
+//! functions and valid γ_t references only at R ≲ 0.3 r_vir (`docs/methods/simulation.md` §5.3);
+//! the simulation never uses them.
 
 /// The common term A(x) = artanh(√((1−x)/(1+x)))·2/√(1−x²) (x < 1),
 /// arctan(√((x−1)/(1+x)))·2/√(x²−1) (x > 1), 1 at x = 1.

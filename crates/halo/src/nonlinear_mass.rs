@@ -1,5 +1,6 @@
 //! The non-linear mass M* from the Eisenstein & Hu (1998) no-wiggle linear power spectrum
-//! (`simulation.md` §4; optional: the project uses the documented constant [`M_STAR_PAPER`]).
+//! (`docs/methods/simulation.md` §4; optional: the project uses the documented constant
+//! [`M_STAR_PAPER`]).
 //!
 //! [`M_STAR_PAPER`]: crate::M_STAR_PAPER
 
@@ -183,15 +184,15 @@ mod tests {
         let p = LinearPower::new(&Cosmology::paper(), &LinearPowerParams::default()).unwrap();
         assert!((p.sigma_r(8.0) - 0.8).abs() < 1e-14);
         let m = p.nonlinear_mass().unwrap();
-        // Spec §4: an implementation must agree with 2.8041e12 within 0.2% (two independent
-        // ones give 2.8041e12 and 2.8002e12).
+        // `docs/methods/simulation.md` §4: an implementation must agree with 2.8041e12 within 0.2%
+        // (two independent ones give 2.8041e12 and 2.8002e12).
         assert!((m / M_STAR_PAPER - 1.0).abs() < 2e-3, "M* = {m:e}");
     }
 
     #[test]
     fn nonlinear_mass_follows_the_spec_table_for_other_inputs() {
-        // simulation.md §4 table (EH98 no-wiggle, other σ8, n_s, Ω_b), printed to 5 digits;
-        // same 0.2% agreement as for the project constant.
+        // docs/methods/simulation.md §4 table (EH98 no-wiggle, other σ8, n_s, Ω_b), printed to 5
+        // digits; same 0.2% agreement as for the project constant.
         for (sigma8, n_s, omega_b, want) in [
             (0.80, 1.00, 0.044, 3.1891e12),
             (0.801, 0.963, 0.0449, 2.8350e12),

@@ -1,4 +1,4 @@
-//! Virial overdensity and collapse threshold (`simulation.md` §3.1, §4).
+//! Virial overdensity and collapse threshold (`docs/methods/simulation.md` §3.1, §4).
 
 use serde::{Deserialize, Serialize};
 

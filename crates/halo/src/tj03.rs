@@ -1,8 +1,8 @@
 //! Lensing functions of the truncated NFW profile (Takada & Jain 2003a eq. 27, 2003b eq. 17).
 //!
 //! With x = R/r_s and c = r_vir/r_s, the halo has Σ(R) = 2ρ_s r_s F(x),
-//! Σ̄(<R) = 4ρ_s r_s h(x)/x² and ΔΣ(R) = 2ρ_s r_s G(x), G = 2h/x² − F (`simulation.md` §5).
-//! For x < c (`simulation.md` §5.1):
+//! Σ̄(<R) = 4ρ_s r_s h(x)/x² and ΔΣ(R) = 2ρ_s r_s G(x), G = 2h/x² − F (`docs/methods/simulation.md`
+//! §5). For x < c (`docs/methods/simulation.md` §5.1):
 //! B(x) = √(c² − x²)/(1+c), q(x) = (x² + c)/(x(1+c)),
 //! J(x) = arccosh(q)/√(1−x²) (x < 1), arccos(q)/√(x²−1) (1 < x < c), J(1) = √((c−1)/(c+1)).
 //! Everything is evaluated in the cancellation-free forms of §5.4.
@@ -10,7 +10,7 @@
 use wlmap_cosmo::GaussLegendre;
 
 /// Half-width of the window around x = 1 where F = (J − B)/(1 − x²) cancels and its integral
-/// form is used instead (`simulation.md` §5.4).
+/// form is used instead (`docs/methods/simulation.md` §5.4).
 const NEAR_1_HALF_WIDTH: f64 = 1e-4;
 
 /// m(c) = ln(1+c) − c/(1+c): the NFW mass inside r_s·c in units of 4πρ_s r_s³.
@@ -61,10 +61,10 @@ pub fn tj03_f_slope_at_1(c: f64) -> f64 {
 /// F = [J(x) − B(x)]/(1 − x²) for x < c, with (1 − x²) = (1 − x)(1 + x); for |x − 1| < 10⁻⁴,
 /// where that quotient cancels (relative error ~10⁻¹⁶/|x − 1|), the 48-point Gauss–Legendre
 /// integral form [`tj03_f_integral`] (error ≲ 5×10⁻¹⁵) is used — the second option of
-/// `simulation.md` §5.4. (The first option, the linearisation F(1) + F′(1)(x − 1), errs by
-/// 1.3×10⁻⁸ at c = 4 but by 1.3×10⁻⁷ at c = 2 and fails the spec's own 10⁻⁷ test there.)
+/// `docs/methods/simulation.md` §5.4. (The first option, the linearisation F(1) + F′(1)(x − 1),
+/// errs by 1.3×10⁻⁸ at c = 4 but by 1.3×10⁻⁷ at c = 2 and fails the spec's own 10⁻⁷ test there.)
 /// F = 0 for x ≥ c. F(0) = +∞ (logarithmic divergence; handle θ = 0 by the cell-mean rule,
-/// `simulation.md` §6.3); NaN for x < 0 or NaN.
+/// `docs/methods/simulation.md` §6.3); NaN for x < 0 or NaN.
 pub fn tj03_f(x: f64, c: f64) -> f64 {
     if x.is_nan() || x < 0.0 {
         return f64::NAN;
@@ -84,10 +84,10 @@ pub fn tj03_f(x: f64, c: f64) -> f64 {
     (aux_j(x, c) - aux_b(x, c)) / ((1.0 - x) * (1.0 + x))
 }
 
-/// F(x) from its integral form F = ∫₀^{arccosh(c/x)} dv/(1 + x cosh v)² (`simulation.md` §5.2),
-/// with a 48-point Gauss–Legendre rule (smooth bounded integrand: error ≲ 5×10⁻¹⁵ for
-/// x ≳ 10⁻³). Slower than the closed form (48 cosh); used by [`tj03_f`] near x = 1 and as an
-/// oracle.
+/// F(x) from its integral form F = ∫₀^{arccosh(c/x)} dv/(1 + x cosh v)²
+/// (`docs/methods/simulation.md` §5.2), with a 48-point Gauss–Legendre rule (smooth bounded
+/// integrand: error ≲ 5×10⁻¹⁵ for x ≳ 10⁻³). Slower than the closed form (48 cosh); used by
+/// [`tj03_f`] near x = 1 and as an oracle.
 pub fn tj03_f_integral(x: f64, c: f64) -> f64 {
     if x.is_nan() || x < 0.0 {
         return f64::NAN;
@@ -107,8 +107,8 @@ pub fn tj03_f_integral(x: f64, c: f64) -> f64 {
     })
 }
 
-/// Projected-mass function h(x) (`simulation.md` §5.3): M_2D(<R) = 4πρ_s r_s³ h(x), and
-/// κ̄(<R) = 4κ_s h(x)/x². For 0 < x < c: h = m(c) + B(x) − arccosh(c/x) + J(x) with
+/// Projected-mass function h(x) (`docs/methods/simulation.md` §5.3): M_2D(<R) = 4πρ_s r_s³ h(x),
+/// and κ̄(<R) = 4κ_s h(x)/x². For 0 < x < c: h = m(c) + B(x) − arccosh(c/x) + J(x) with
 /// arccosh(c/x) = arccosh(1 + (c − x)/x) via log1p; h = m(c) exactly for x ≥ c (the whole
 /// halo); h(0) = 0; NaN for x < 0. For x ≪ 1 the terms cancel (h ≈ x²[ln(2/x) − …]/2 against
 /// O(ln(c/x)) terms), costing ~log10(ln(c/x)/h) digits: 3×10⁻¹² relative at x = 0.01.
@@ -125,7 +125,7 @@ pub fn tj03_h(x: f64, c: f64) -> f64 {
     nfw_m(c) + aux_b(x, c) - acosh_1p((c - x) / x) + aux_j(x, c)
 }
 
-/// Shear profile G(x) = 2h(x)/x² − F(x) (`simulation.md` §5.3): γ_t = 2κ_s G(x),
+/// Shear profile G(x) = 2h(x)/x² − F(x) (`docs/methods/simulation.md` §5.3): γ_t = 2κ_s G(x),
 /// ΔΣ = 2ρ_s r_s G. For x ≥ c, G = 2m(c)/x² (point mass); G(0) = ½ (limit); NaN for x < 0.
 pub fn tj03_g(x: f64, c: f64) -> f64 {
     if x.is_nan() || x < 0.0 {
@@ -356,8 +356,8 @@ mod tests {
             assert!(rel(inside, tj03_f(x, c)) < 1e-11, "window edge {x}");
         }
         assert!(rel(tj03_f_integral(1.0, c), tj03_f_at_1(c)) < 1e-14);
-        // The linearisation of §5.4 is the tangent: F(1 ± 1e-5) vs F(1) ± F′(1)·1e-5 to
-        // O((1e-5)²) = 1e-10 relative.
+        // The linearisation of `docs/methods/simulation.md` §5.4 is the tangent: F(1 ± 1e-5) vs
+        // F(1) ± F′(1)·1e-5 to O((1e-5)²) = 1e-10 relative.
         let lin = tj03_f_at_1(c) + tj03_f_slope_at_1(c) * 1e-5;
         assert!(rel(tj03_f(1.0 + 1e-5, c), lin) < 1e-9);
     }

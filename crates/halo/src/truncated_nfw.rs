@@ -1,4 +1,4 @@
-//! A truncated NFW halo in physical h-units (`simulation.md` §3, §5).
+//! A truncated NFW halo in physical h-units (`docs/methods/simulation.md` §3, §5).
 
 use wlmap_core::{Error, Result};
 use wlmap_cosmo::{Distances, RHO_CRIT0};
@@ -34,8 +34,8 @@ pub struct TruncatedNfw {
 }
 
 impl TruncatedNfw {
-    /// Builds the halo of mass `mass_msun_h` (h⁻¹ M☉) at redshift `z` (`simulation.md` §3.2):
-    /// Δ from `overdensity` at Ω_m(z), ρ_ref = ρ̄_m(z) = Ω_m ρ_c0 (1+z)³ (mean) or
+    /// Builds the halo of mass `mass_msun_h` (h⁻¹ M☉) at redshift `z` (`docs/methods/simulation.md`
+    /// §3.2): Δ from `overdensity` at Ω_m(z), ρ_ref = ρ̄_m(z) = Ω_m ρ_c0 (1+z)³ (mean) or
     /// ρ_c(z) = ρ_c0 E(z)² (critical), c from `conc`.
     ///
     /// Errors if the mass is not finite and positive, z is not in (0, ∞), or c is not finite
@@ -99,7 +99,7 @@ impl TruncatedNfw {
     }
 
     /// Mean surface density inside R, Σ̄(<R) = 4ρ_s r_s h(x)/x², h M☉ Mpc⁻² (+∞ at R = 0).
-    /// Used for the θ = 0 cell-mean rule of `simulation.md` §6.3.
+    /// Used for the θ = 0 cell-mean rule of `docs/methods/simulation.md` §6.3.
     pub fn mean_sigma_within(&self, r: f64) -> f64 {
         let x = self.x_of(r);
         if x == 0.0 {
@@ -184,7 +184,7 @@ mod tests {
         assert!(rel(h.theta_s_arcmin(), f("theta_s_arcmin")) < 1e-9);
         let ks = h.kappa_s(&d, 1.0);
         assert!(rel(ks, f("kappa_s")) < 1e-9, "κ_s = {ks}");
-        // The ρ_c0-free form of κ_s (simulation.md §3.2) agrees to rounding.
+        // The ρ_c0-free form of κ_s (docs/methods/simulation.md §3.2) agrees to rounding.
         let (dl, ds, dls) = (
             h.d_l,
             d.angular_diameter(1.0),
@@ -261,7 +261,8 @@ mod tests {
     }
 
     /// Centre-sampled and 16×16-averaged (κ, γ1, γ2) of the grid example at pixel (i, j)
-    /// (`simulation.md` §6): γ1 = −γ_t cos 2φ, γ2 = −γ_t sin 2φ, θ = 0 by the cell-mean rule.
+    /// (`docs/methods/simulation.md` §6): γ1 = −γ_t cos 2φ, γ2 = −γ_t sin 2φ, θ = 0 by the
+    /// cell-mean rule.
     fn grid_pixel(h: &TruncatedNfw, ks_scale: f64, i: f64, j: f64, n: usize) -> [f64; 3] {
         let mut acc = [0.0; 3];
         for k in 0..n {

@@ -12,7 +12,7 @@
 //!   (CDELT1 < 0): e1, e2 of a catalogue defined in the standard sky frame (north up, east
 //!   left) enter unchanged; `e1_sign`, `e2_sign` multiply them (both are required, and
 //!   recorded as `E1SIGN`, `E2SIGN`). A +RA-along-+x grid needs `e2_sign = -1` for such
-//!   catalogues (`conventions.md`).
+//!   catalogues (`docs/conventions.md`).
 //! - **Calibration**: with per-galaxy multiplicative m and additive c (e_obs = (1 + m) g + c),
 //!   the calibrated sign-applied ellipticity is e_c = s ⊙ (e − c) and the pixel shear is the
 //!   response-corrected weighted mean
@@ -35,7 +35,7 @@
 //!
 //! Noise realisations for significance maps come from [`BinnedCatalog::rotated_noise`]:
 //! every galaxy's e_c rotated by an independent uniform angle and rebinned with the same
-//! weights (conventions.md seeds; `glimpse.md` §7.2).
+//! weights (docs/conventions.md seeds; `docs/methods/glimpse.md` §7.2).
 
 use crate::catalog::{read_catalog_table, CatalogTable};
 use crate::catalog_config::{CatalogConfig, NonFinitePolicy, OutsidePolicy};
@@ -774,7 +774,7 @@ impl BinnedCatalog {
     /// an independent angle ψ uniform in [0, 2π) (e → e·e^{iψ}, which keeps |e| and destroys
     /// the shear), binned with the same weights and responses. The noise σ is that of the
     /// data. Draws: `Pcg64::seed_from_u64(seed)`, one uniform per galaxy in catalogue order
-    /// (derive `seed` from (master, field, realisation, purpose) as in `conventions.md`).
+    /// (derive `seed` from (master, field, realisation, purpose) as in `docs/conventions.md`).
     pub fn rotated_noise(&self, seed: u64) -> ShearMaps {
         let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
         let g = &self.galaxies;
@@ -877,7 +877,7 @@ mod tests {
         }
         assert_eq!(b.report.n_used, nx * ny);
         assert_eq!(b.report.masked_pixels, vec![0]);
-        // +RA along +x with e2 → −e2 is the mirror image with γ2 negated (conventions.md).
+        // +RA along +x with e2 → −e2 is the mirror image with γ2 negated (docs/conventions.md).
         let mirror = CatalogConfig {
             orientation: Orientation::RaIncreasing,
             e2_sign: Some(-1),

@@ -16,7 +16,7 @@
 //! re-read gives bit-identical numbers. FITS headers cannot hold NaN or ±∞: such floats are
 //! rejected (see [`diagnostic_value`] for how reconstructions store non-finite diagnostics).
 //! Comments that do not fit on the card are truncated by cfitsio; trailing spaces of string
-//! values are not significant (FITS standard §4.2.1).
+//! values are not significant (FITS standard 4.0, sect. 4.2.1).
 
 use crate::fits_file::RawCard;
 use crate::IoError;

@@ -1,7 +1,7 @@
 //! The gnomonic (TAN) projection and the `RA---TAN`/`DEC--TAN` WCS of maps made from real
 //! catalogues.
 //!
-//! **Projection** (Calabretta & Greisen 2002, A&A 395, 1077, §5.1.3; the "standard
+//! **Projection** (Calabretta & Greisen 2002, A&A 395, 1077, sect. 5.1.3; the "standard
 //! coordinates" of astrometry): about the tangent point (α₀, δ₀),
 //!
 //! ```text
@@ -14,14 +14,14 @@
 //! The inverse is α = α₀ + atan2(ξ, cos δ₀ − η sin δ₀), δ = atan2(sin δ₀ + η cos δ₀,
 //! sqrt(ξ² + (cos δ₀ − η sin δ₀)²)).
 //!
-//! **WCS** (FITS standard 4.0 §8; Calabretta & Greisen 2002): the intermediate world
+//! **WCS** (FITS standard 4.0, sect. 8; Calabretta & Greisen 2002): the intermediate world
 //! coordinates of FITS pixel (p₁, p₂) are x = CDELT1 (p₁ − CRPIX1), y = CDELT2 (p₂ − CRPIX2)
 //! degrees, and for `TAN` with the native pole at the reference point they *are* (ξ, η) in
 //! degrees. wlmap pixel (i, j) is FITS pixel (i + 1, j + 1). The default orientation
 //! ([`Orientation::RaDecreasing`]) has CDELT1 = −θ_pix/60 < 0: +x points towards decreasing
 //! RA (west), +y towards north (CDELT2 = +θ_pix/60), so the map looks like the sky (north up,
 //! east left) and a catalogue's e1, e2 defined in that standard frame enter unchanged
-//! (`conventions.md`, "Shear sign convention"). [`Orientation::RaIncreasing`] (CDELT1 > 0) is
+//! (`docs/conventions.md`, "Shear sign convention"). [`Orientation::RaIncreasing`] (CDELT1 > 0) is
 //! the plain (RA, Dec) histogram; with it, standard-frame catalogues need e2 → −e2.
 //!
 //! The grid frame equals the local (west, north) frame of the sky to within the meridian

@@ -10,9 +10,9 @@ use crate::ks_params::{border_name, nyquist_name, placement_name, KsParams};
 use crate::smoothed_noise::smoothed_noise_factor;
 use crate::NAME;
 
-/// Kaiser–Squires inversion followed by Gaussian smoothing (`reconstruction-2d.md` §2–§3): the
-/// baseline 2D mass map κ = G_σ * κ_E,KS, with the smoothed B mode and the exact pixel noise σ
-/// of the map for white shear noise.
+/// Kaiser–Squires inversion followed by Gaussian smoothing (`docs/methods/reconstruction-2d.md`
+/// §2–§3): the baseline 2D mass map κ = G_σ * κ_E,KS, with the smoothed B mode and the exact pixel
+/// noise σ of the map for white shear noise.
 ///
 /// ```
 /// use wlmap_core::{Cosmology, Grid, Reconstructor, RedshiftBin, Survey};

@@ -5,7 +5,7 @@ use wlmap_core::{Error, Result};
 use wlmap_fourier::{NyquistPolicy, PadPlacement, SmoothBorder, FWHM_PER_SIGMA};
 
 /// Default Gaussian σ in arcmin when neither `smoothing_arcmin` nor `fwhm_arcmin` is given: the
-/// spec's default σ = 2 pixels on the paper's 1′ grid (`reconstruction-2d.md` §3).
+/// spec's default σ = 2 pixels on the paper's 1′ grid (`docs/methods/reconstruction-2d.md` §3).
 pub const DEFAULT_SMOOTHING_ARCMIN: f64 = 2.0;
 
 /// Parameters of [`crate::KsGaussian`] (TOML / `--set` keys in snake_case).

@@ -1,8 +1,8 @@
 //! # wlmap-ks
 //!
-//! The Kaiser–Squires + Gaussian baseline mass map (`reconstruction-2d.md` §2–§3): invert the
-//! projected shear with Kaiser–Squires (`Complex` or `ZeroP2` Nyquist policy, optional zero
-//! padding), smooth κ_E and κ_B with a truncated Gaussian (σ in arcmin, periodic or symmetric
+//! The Kaiser–Squires + Gaussian baseline mass map (`docs/methods/reconstruction-2d.md` §2–§3):
+//! invert the projected shear with Kaiser–Squires (`Complex` or `ZeroP2` Nyquist policy, optional
+//! zero padding), smooth κ_E and κ_B with a truncated Gaussian (σ in arcmin, periodic or symmetric
 //! border), and report the exact pixel noise σ of the smoothed map so that detectors can
 //! threshold in units of it. The operators are those of `wlmap-fourier`; this crate only binds
 //! them to a survey ([`KsGaussian`] → [`KsGaussianPlan`]) and derives the noise level

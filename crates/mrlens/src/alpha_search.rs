@@ -1,14 +1,15 @@
-//! Choosing the regularisation α_b of each wavelet band (spec `reconstruction-2d.md` §5.5).
+//! Choosing the regularisation α_b of each wavelet band (`docs/methods/reconstruction-2d.md` §5.5).
 
 use crate::band_filter::{filter_coefficients, normalised_residual_rms};
 use crate::plan::{MrLensPlan, Scratch};
 use wlmap_core::Result;
 
-/// Bracket of the α search, `[0, 100]` (spec §5.5).
+/// Bracket of the α search, `[0, 100]` (`docs/methods/reconstruction-2d.md` §5.5).
 pub const ALPHA_BRACKET: (f64, f64) = (0.0, 100.0);
-/// Maximum number of bisection passes (spec §5.5).
+/// Maximum number of bisection passes (`docs/methods/reconstruction-2d.md` §5.5).
 pub const ALPHA_MAX_STEPS: usize = 20;
-/// The search stops when `max_b |s_b − 1|` is at most this (spec §5.5).
+/// The search stops when `max_b |s_b − 1|` is at most this (`docs/methods/reconstruction-2d.md`
+/// §5.5).
 pub const ALPHA_S_TOLERANCE: f64 = 0.01;
 
 /// Outcome of the α search.
@@ -24,11 +25,11 @@ pub(crate) struct AlphaSearch {
 }
 
 impl MrLensPlan {
-    /// Spec §5.5. Each wavelet band `b ≥ first_detect_scale` keeps a bracket
-    /// `[α_min, α_max] = [0, 100]`; at most 20 times: `α_b` = bracket midpoint, `W̃` = MEM
-    /// filtering of `W` (§5.4), `I` = gen-1 sum of `W̃` (clipped at 0 if `positivity`),
-    /// `W̃′ = T I`, `s_b = sqrt(mean_x [(W_b − W̃′_b)/σ_b]²)` over all pixels (over the
-    /// unmasked pixels when the data have masks, [`crate::masked_noise`]), and
+    /// `docs/methods/reconstruction-2d.md` §5.5. Each wavelet band `b ≥ first_detect_scale` keeps a
+    /// bracket `[α_min, α_max] = [0, 100]`; at most 20 times: `α_b` = bracket midpoint, `W̃` = MEM
+    /// filtering of `W` (`docs/methods/reconstruction-2d.md` §5.4), `I` = gen-1 sum of `W̃`
+    /// (clipped at 0 if `positivity`), `W̃′ = T I`, `s_b = sqrt(mean_x [(W_b − W̃′_b)/σ_b]²)` over
+    /// all pixels (over the unmasked pixels when the data have masks, [`crate::masked_noise`]), and
     /// `α_max = α_b` if `s_b ≥ 1` else `α_min = α_b`; stop once `max_b |s_b − 1| ≤ 0.01`.
     /// Then `α_b = (α_min + α_max)/2 × α_user` and one final MEM filtering of `W` is left in
     /// `sc.wf`. Bands below `first_detect_scale` are zeroed whatever α is: they take no part in

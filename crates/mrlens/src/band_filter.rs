@@ -1,5 +1,6 @@
 //! MEM filtering of a whole coefficient cube with the MRLens rule, one `(k_b, α_b)` per band
-//! (spec `reconstruction-2d.md` §5.4), and the residual statistic `s_b` of the α search (§5.5).
+//! (`docs/methods/reconstruction-2d.md` §5.4), and the residual statistic `s_b` of the α search
+//! (§5.5).
 //!
 //! The α search filters the same coefficients 21 times with changing `α_b`, so each
 //! coefficient keeps its `y`-only terms, its last root `x₀` and `dx*/dα` at `x₀`: the next
@@ -68,9 +69,10 @@ impl MemState {
 }
 
 /// Filters `w` (`[N_s][npix]`, flattened) into `out`: bands below `first_detect` are zeroed,
-/// wavelet bands `first_detect … J−1` go through the MRLens rule (spec §5.4, as
-/// [`crate::MrLensRule::apply`]) with `(k_b[b], α_b[b])` and noise `sigma_b` (`[N_s][npix]`),
-/// and the coarse plane is copied. `state` must have been prepared for this `w`.
+/// wavelet bands `first_detect … J−1` go through the MRLens rule
+/// (`docs/methods/reconstruction-2d.md` §5.4, as [`crate::MrLensRule::apply`]) with
+/// `(k_b[b], α_b[b])` and noise `sigma_b` (`[N_s][npix]`), and the coarse plane is copied. `state`
+/// must have been prepared for this `w`.
 ///
 /// `Bisection` results are the literal compat bisection, obtained by replaying its midpoints
 /// against the accurate root (`bisection_replay`).
@@ -186,9 +188,9 @@ fn replay_pending(
     pending.clear();
 }
 
-/// `s_b = sqrt(mean_x [(a_b(x) − c_b(x)) / σ_b(x)]²)` over all pixels of band `band` (spec §5.5
-/// step 4), or over the pixels where `valid` is true (masked data); arrays are `[N_s][npix]`
-/// flattened, `valid` is `[npix]`.
+/// `s_b = sqrt(mean_x [(a_b(x) − c_b(x)) / σ_b(x)]²)` over all pixels of band `band`
+/// (`docs/methods/reconstruction-2d.md` §5.5 step 4), or over the pixels where `valid` is true
+/// (masked data); arrays are `[N_s][npix]` flattened, `valid` is `[npix]`.
 pub(crate) fn normalised_residual_rms(
     a: &[f64],
     c: &[f64],

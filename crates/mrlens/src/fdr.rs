@@ -1,5 +1,5 @@
-//! False-discovery-rate multiresolution support (spec `reconstruction-2d.md` §5.2; Benjamini &
-//! Hochberg 1995).
+//! False-discovery-rate multiresolution support (`docs/methods/reconstruction-2d.md` §5.2;
+//! Benjamini & Hochberg 1995).
 //!
 //! Each coefficient gets a two-sided Gaussian p-value `p = erfc(|w|/(√2 σ_b))`; the
 //! Benjamini–Hochberg procedure at level `α_b = min(α g^b, 0.5)` then picks a cut `p_cut` per
@@ -8,11 +8,12 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Threshold used when the FDR cut gives no usable equivalent threshold (spec §5.2).
+/// Threshold used when the FDR cut gives no usable equivalent threshold
+/// (`docs/methods/reconstruction-2d.md` §5.2).
 pub const FDR_FALLBACK_K: f64 = 5.0;
 
-/// Which Benjamini–Hochberg variant (spec §5.2, §5.8). Serialised as `"textbook"` /
-/// `"sparse2d_compat"`.
+/// Which Benjamini–Hochberg variant (`docs/methods/reconstruction-2d.md` §5.2, §5.8). Serialised as
+/// `"textbook"` / `"sparse2d_compat"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FdrRule {
@@ -26,14 +27,15 @@ pub enum FdrRule {
     Sparse2dCompat,
 }
 
-/// The per-band FDR level `α_b = min(α g^b, 0.5)` (spec §5.2), `band` 0-based.
+/// The per-band FDR level `α_b = min(α g^b, 0.5)` (`docs/methods/reconstruction-2d.md` §5.2),
+/// `band` 0-based.
 pub fn fdr_band_alpha(alpha: f64, growth: f64, band: usize) -> f64 {
     (alpha * growth.powi(band as i32)).min(0.5)
 }
 
 /// Two-sided Gaussian p-value of coefficient `w` with noise `sigma_b`:
 /// `p = erfc(|w|/(√2 σ_b))`; with [`FdrRule::Sparse2dCompat`], `p = 0` when
-/// `|w|/(√2 σ_b) > 3.5` and `p = 1` when `|w| < 10⁻⁷` (spec §5.2).
+/// `|w|/(√2 σ_b) > 3.5` and `p = 1` when `|w| < 10⁻⁷` (`docs/methods/reconstruction-2d.md` §5.2).
 pub fn two_sided_p_value(w: f64, sigma_b: f64, rule: FdrRule) -> f64 {
     let z = w.abs() / (std::f64::consts::SQRT_2 * sigma_b);
     match rule {
@@ -70,8 +72,9 @@ impl FdrCut {
         }
     }
 
-    /// The equivalent k-sigma threshold `k_b = Φ⁻¹(1 − p_cut/2)` (spec §5.2), set to
-    /// [`FDR_FALLBACK_K`] = 5 when it is not in `(0, 5)` or when there is no cut.
+    /// The equivalent k-sigma threshold `k_b = Φ⁻¹(1 − p_cut/2)`
+    /// (`docs/methods/reconstruction-2d.md` §5.2), set to [`FDR_FALLBACK_K`] = 5 when it is not in
+    /// `(0, 5)` or when there is no cut.
     pub fn equivalent_k(&self) -> f64 {
         self.p_cut.map_or(FDR_FALLBACK_K, equivalent_k)
     }
@@ -128,8 +131,8 @@ pub fn fdr_cut(sorted: &mut [f64], alpha: f64, rule: FdrRule) -> FdrCut {
 }
 
 /// `Φ⁻¹(1 − p/2) = √2 erfc⁻¹(p)`, the two-sided Gaussian quantile of `p`, or
-/// [`FDR_FALLBACK_K`] = 5 when it is not in `(0, 5)` (spec §5.2), i.e. when `p ≥ 1` or
-/// `p ≤ erfc(5/√2) ≈ 5.73×10⁻⁷`. Solved by safeguarded Newton iteration on
+/// [`FDR_FALLBACK_K`] = 5 when it is not in `(0, 5)` (`docs/methods/reconstruction-2d.md` §5.2),
+/// i.e. when `p ≥ 1` or `p ≤ erfc(5/√2) ≈ 5.73×10⁻⁷`. Solved by safeguarded Newton iteration on
 /// `ln erfc(z/√2) = ln p` over `z ∈ (0, 5)` to 10⁻¹⁴ (libm `erfc`).
 pub fn equivalent_k(p: f64) -> f64 {
     let g = |z: f64| libm::erfc(z * std::f64::consts::FRAC_1_SQRT_2);

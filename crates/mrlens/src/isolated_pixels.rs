@@ -1,4 +1,4 @@
-//! Removal of isolated pixels from the multiresolution support (spec `reconstruction-2d.md`
+//! Removal of isolated pixels from the multiresolution support (`docs/methods/reconstruction-2d.md`
 //! §5.3).
 
 use ndarray::{Array3, ArrayViewMut3, Axis};

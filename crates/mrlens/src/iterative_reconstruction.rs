@@ -1,5 +1,5 @@
 //! Support-constrained iterative reconstruction from the filtered coefficients (spec
-//! `reconstruction-2d.md` §5.6).
+//! `docs/methods/reconstruction-2d.md` §5.6).
 
 use crate::params::{ResidualUpdate, Synthesis};
 use crate::plan::{MrLensPlan, Scratch};
@@ -8,7 +8,8 @@ use wlmap_core::Result;
 use wlmap_starlet::StarletWorkspace;
 
 impl MrLensPlan {
-    /// The synthesis `R` of the preset (spec §1.4): gen-1 `Sum` or the gen-2 recursion `Gen2`.
+    /// The synthesis `R` of the preset (`docs/methods/reconstruction-2d.md` §1.4): gen-1 `Sum` or
+    /// the gen-2 recursion `Gen2`.
     fn synthesise(
         &self,
         coeffs: ArrayView3<f64>,
@@ -21,8 +22,8 @@ impl MrLensPlan {
         }
     }
 
-    /// Spec §5.6, on `W̃ = sc.wf` (coarse plane zeroed first if `drop_coarse`) and the support
-    /// `M = sc.support`; leaves the image in `sc.image`:
+    /// `docs/methods/reconstruction-2d.md` §5.6, on `W̃ = sc.wf` (coarse plane zeroed first if
+    /// `drop_coarse`) and the support `M = sc.support`; leaves the image in `sc.image`:
     ///
     /// ```text
     /// I₀ = R(W̃)

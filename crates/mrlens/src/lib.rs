@@ -2,8 +2,8 @@
 //!
 //! MRLens (Starck, Pires & Réfrégier 2006, astro-ph/0503373): multiscale-entropy filtering of
 //! the Kaiser–Squires convergence map with a starlet multiresolution support, as specified in
-//! `reconstruction-2d.md` §5 and used by Leonard, Lanusse & Starck (2015) with 6 scales and
-//! k-sigma supports at k = 3, 3.5 and 4.
+//! `docs/methods/reconstruction-2d.md` §5 and used by Leonard, Lanusse & Starck (2015) with 6
+//! scales and k-sigma supports at k = 3, 3.5 and 4.
 //!
 //! Pipeline per realisation ([`MrLensPlan`], spec §5.1):
 //! 1. κ_n = unsmoothed KS E mode of the projected shear (`ks_nyquist` policy), σ its noise level

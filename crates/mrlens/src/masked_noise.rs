@@ -17,8 +17,8 @@
 //!
 //! Deep inside large masks σ_b → 0 while the zero-filled data still leak signal there, so
 //! every band map is floored at [`SIGMA_FLOOR_FRACTION`] of its maximum (the rule of
-//! `glimpse.md` §7.2), and the α search of §5.5 measures s_b over the unmasked pixels only
-//! (masked pixels carry no noise to match).
+//! `docs/methods/glimpse.md` §7.2), and the α search of `docs/methods/reconstruction-2d.md`
+//! §5.5 measures s_b over the unmasked pixels only (masked pixels carry no noise to match).
 //!
 //! Non-periodic borders (`cont`, `mirror`, …; the compat preset's `cont`) are not circulant:
 //! their exact σ_b(x) would need one transform per pixel. There the band noise is estimated by

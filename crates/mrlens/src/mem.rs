@@ -1,5 +1,5 @@
-//! Multiscale-entropy (MEM) regularisation of one wavelet coefficient (spec
-//! `reconstruction-2d.md` §5.4; Starck, Pires & Réfrégier 2006, §3).
+//! Multiscale-entropy (MEM) regularisation of one wavelet coefficient
+//! (`docs/methods/reconstruction-2d.md` §5.4; Starck, Pires & Réfrégier 2006, sect. 3).
 //!
 //! In noise units `u = w/σ_b`, the information of a coefficient due to noise and to signal are
 //!
@@ -24,17 +24,20 @@ const SQRT_2_OVER_PI: f64 = 0.797_884_560_802_865_4;
 /// `1/√2`.
 const FRAC_1_SQRT_2: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
-/// Absolute tolerance (noise units) of the clean root finder (spec §5.4: 10⁻¹⁰).
+/// Absolute tolerance (noise units) of the clean root finder (`docs/methods/reconstruction-2d.md`
+/// §5.4: 10⁻¹⁰).
 pub const ROOT_FINDER_TOL: f64 = 1e-10;
-/// Bracket width (noise units) at which the compatibility bisection stops (spec §5.4: 10⁻³).
+/// Bracket width (noise units) at which the compatibility bisection stops
+/// (`docs/methods/reconstruction-2d.md` §5.4: 10⁻³).
 pub const BISECTION_WIDTH: f64 = 1e-3;
-/// Iteration cap of the compatibility bisection (spec §5.4: 100).
+/// Iteration cap of the compatibility bisection (`docs/methods/reconstruction-2d.md` §5.4: 100).
 pub const BISECTION_MAX_ITER: usize = 100;
-/// Below this SNR fraction `a = |w|/(k_b σ_b)` the MRLens rule sets a coefficient to 0 (§5.4).
+/// Below this SNR fraction `a = |w|/(k_b σ_b)` the MRLens rule sets a coefficient to 0
+/// (`docs/methods/reconstruction-2d.md` §5.4).
 pub const MIN_SNR_FRACTION: f64 = 1e-7;
 
-/// How the MEM equation `α h_n′(x) = h_s′(y − x)` is solved (spec §5.4, §5.8). Serialised as
-/// `"root_finder"` / `"bisection"`.
+/// How the MEM equation `α h_n′(x) = h_s′(y − x)` is solved (`docs/methods/reconstruction-2d.md`
+/// §5.4, §5.8). Serialised as `"root_finder"` / `"bisection"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MemSolver {
@@ -51,7 +54,7 @@ pub enum MemSolver {
 
 /// `h_n′(u) = u erfc(u/√2) + √(2/π) (1 − e^{−u²/2})` for `u ≥ 0`, extended as an odd function
 /// (`h_n` is even). Derivative of the noise information `h_n(u) = ∫₀^{|u|} t erfc((|u|−t)/√2) dt`
-/// (spec §5.4).
+/// (`docs/methods/reconstruction-2d.md` §5.4).
 pub fn noise_information_derivative(u: f64) -> f64 {
     let a = u.abs();
     let v = a * libm::erfc(a * FRAC_1_SQRT_2) - SQRT_2_OVER_PI * libm::expm1(-0.5 * a * a);
@@ -60,7 +63,7 @@ pub fn noise_information_derivative(u: f64) -> f64 {
 
 /// `h_s′(u) = u erf(u/√2) − √(2/π) (1 − e^{−u²/2})` for `u ≥ 0`, extended as an odd function.
 /// Derivative of the signal information `h_s(u) = ∫₀^{|u|} t erf((|u|−t)/√2) dt`; note
-/// `h_n′ + h_s′ = u` (spec §5.4).
+/// `h_n′ + h_s′ = u` (`docs/methods/reconstruction-2d.md` §5.4).
 pub fn signal_information_derivative(u: f64) -> f64 {
     let a = u.abs();
     let v = a * libm::erf(a * FRAC_1_SQRT_2) + SQRT_2_OVER_PI * libm::expm1(-0.5 * a * a);
@@ -115,7 +118,8 @@ impl YTerms {
 }
 
 /// MEM filtering of one coefficient in noise units: the minimiser `x* ∈ [0, y]` of
-/// `h_s(y − x) + α h_n(x)` for `y ≥ 0`, `α ≥ 0` (spec §5.4). `α = 0` gives `y`; `y = 0` gives 0.
+/// `h_s(y − x) + α h_n(x)` for `y ≥ 0`, `α ≥ 0` (`docs/methods/reconstruction-2d.md` §5.4). `α = 0`
+/// gives `y`; `y = 0` gives 0.
 ///
 /// `RootFinder` brackets the root in `[x₁, y]`, where `x₁ = h_s′(y)/(α + erf(y/√2))` is the
 /// Newton step from 0 (a lower bound, by concavity), and runs Halley steps safeguarded by
@@ -288,13 +292,15 @@ pub(crate) fn bisection_replay_lanes(
     mid
 }
 
-/// `w̃ = sign(w) σ x*(|w|/σ; α)`: MEM filtering of a coefficient `w` with noise σ (spec §5.4).
-/// Satisfies `mem_filter(σu, σ, α) = σ mem_filter(u, 1, α)` and is odd in `w`.
+/// `w̃ = sign(w) σ x*(|w|/σ; α)`: MEM filtering of a coefficient `w` with noise σ
+/// (`docs/methods/reconstruction-2d.md` §5.4). Satisfies
+/// `mem_filter(σu, σ, α) = σ mem_filter(u, 1, α)` and is odd in `w`.
 pub fn mem_filter(w: f64, sigma: f64, alpha: f64, solver: MemSolver) -> f64 {
     (sigma * mem_shrink(w.abs() / sigma, alpha, solver)).copysign(w)
 }
 
-/// The MRLens rule for one band (spec §5.4): threshold `k_b`, regularisation `α_b`, solver.
+/// The MRLens rule for one band (`docs/methods/reconstruction-2d.md` §5.4): threshold `k_b`,
+/// regularisation `α_b`, solver.
 ///
 /// With `a = min(|w|/(k_b σ_b), 1)`: a coefficient with `a = 1` (`|w| ≥ k_b σ_b`) is kept
 /// unchanged (bit-for-bit), one with `a < 10⁻⁷` is set to 0, and otherwise it is MEM-filtered

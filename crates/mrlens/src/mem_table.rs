@@ -1,5 +1,5 @@
 //! Tabulated MEM filtering of one wavelet band for one pass of the α search: a faster way to
-//! obtain the clean root finder's result (spec `reconstruction-2d.md` §5.4–§5.5).
+//! obtain the clean root finder's result (`docs/methods/reconstruction-2d.md` §5.4–§5.5).
 //!
 //! Within one pass, `k_b` and `α_b` are fixed for a band and the MRLens rule
 //! (`a = y/k_b`, `α_eff = α_b (1 − a)/a`) makes the filtered value in noise units a function
@@ -238,11 +238,11 @@ impl Node {
 
 /// Solves `F(x, y) = α_eff h_n′(x) − h_s′(y − x) = 0`, `α_eff = α (k − y)/y`, for
 /// `0 < y < k`, by Halley steps safeguarded by the bracket `[0, y]` (`F` is increasing and
-/// concave in `x`, spec §5.4), starting at `guess`, and returns the root with its `y`
-/// derivatives. The iteration stops when Halley's cubic error model bounds the error of the
-/// next step by 10⁻¹⁵ (or the step is below 10⁻¹³ (1 + y)); the last evaluation is shifted
-/// to the root by third-order Taylor expansions of erf, erfc and the Gaussians (the shift is
-/// at most 10⁻³, so the neglected fourth-order terms are below 10⁻¹³).
+/// concave in `x`, `docs/methods/reconstruction-2d.md` §5.4), starting at `guess`, and returns the
+/// root with its `y` derivatives. The iteration stops when Halley's cubic error model bounds the
+/// error of the next step by 10⁻¹⁵ (or the step is below 10⁻¹³ (1 + y)); the last evaluation is
+/// shifted to the root by third-order Taylor expansions of erf, erfc and the Gaussians (the shift
+/// is at most 10⁻³, so the neglected fourth-order terms are below 10⁻¹³).
 fn solve_node(k: f64, alpha: f64, y: f64, guess: f64) -> Node {
     let ae = alpha * (k - y) / y;
     let (mut lo, mut hi) = (0.0, y);
@@ -301,11 +301,11 @@ fn solve_node(k: f64, alpha: f64, y: f64, guess: f64) -> Node {
 }
 
 /// The `y` derivatives of the root `x` of `F(x, y) = α_eff(y) P(x) − Q(y − x) = 0`, with
-/// `P = h_n′`, `Q = h_s′` (spec §5.4): `P′ = erfc(x/√2)`, `P″ = −g(x)`, `P‴ = x g(x)`,
-/// `P⁗ = (1 − x²) g(x)`, `Q′ = erf(t/√2)`, `Q″ = g(t)`, `Q‴ = −t g(t)`, `Q⁗ = (t² − 1) g(t)`,
-/// `g(u) = √(2/π) e^{−u²/2}`, so `∂ₓⁱ ∂ᵧʲ F = α_eff⁽ʲ⁾ P⁽ⁱ⁾(x) − (−1)ⁱ Q⁽ⁱ⁺ʲ⁾(t)` with
-/// `α_eff⁽ʲ⁾ = (−1)ʲ j! α k / y^{j+1}` (j ≥ 1). The derivatives follow by differentiating
-/// `F(x(y), y) = 0` repeatedly (Faà di Bruno).
+/// `P = h_n′`, `Q = h_s′` (`docs/methods/reconstruction-2d.md` §5.4): `P′ = erfc(x/√2)`,
+/// `P″ = −g(x)`, `P‴ = x g(x)`, `P⁗ = (1 − x²) g(x)`, `Q′ = erf(t/√2)`, `Q″ = g(t)`,
+/// `Q‴ = −t g(t)`, `Q⁗ = (t² − 1) g(t)`, `g(u) = √(2/π) e^{−u²/2}`, so
+/// `∂ₓⁱ ∂ᵧʲ F = α_eff⁽ʲ⁾ P⁽ⁱ⁾(x) − (−1)ⁱ Q⁽ⁱ⁺ʲ⁾(t)` with `α_eff⁽ʲ⁾ = (−1)ʲ j! α k / y^{j+1}` (j ≥
+/// 1). The derivatives follow by differentiating `F(x(y), y) = 0` repeatedly (Faà di Bruno).
 #[allow(clippy::too_many_arguments)]
 fn implicit_derivatives(
     k: f64,

@@ -1,5 +1,5 @@
 //! MRLens parameters, the `Clean`/`Compat` presets and their validation (spec
-//! `reconstruction-2d.md` §5.8).
+//! `docs/methods/reconstruction-2d.md` §5.8).
 
 use crate::fdr::FdrRule;
 use crate::mem::MemSolver;
@@ -9,7 +9,8 @@ use serde::{Deserialize, Serialize};
 use wlmap_core::{Error, ParamDoc, Result};
 use wlmap_starlet::{Border, NoiseNorms};
 
-/// Which set of switches MRLens starts from (spec §5.8). Serialised as `"clean"` / `"compat"`.
+/// Which set of switches MRLens starts from (`docs/methods/reconstruction-2d.md` §5.8). Serialised
+/// as `"clean"` / `"compat"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Preset {
@@ -20,8 +21,8 @@ pub enum Preset {
     Compat,
 }
 
-/// How the noise level σ of the input κ map is obtained (spec §1.9). Serialised as `"known"`,
-/// `"mad"`, `"median_residual"`, `"map_std"`.
+/// How the noise level σ of the input κ map is obtained (`docs/methods/reconstruction-2d.md` §1.9).
+/// Serialised as `"known"`, `"mad"`, `"median_residual"`, `"map_std"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum NoiseLevel {
@@ -38,8 +39,8 @@ pub enum NoiseLevel {
     MapStd,
 }
 
-/// The synthesis `R` of the support-constrained reconstruction (spec §5.6, §1.4). Serialised as
-/// `"sum"` / `"gen2"`.
+/// The synthesis `R` of the support-constrained reconstruction (`docs/methods/reconstruction-2d.md`
+/// §5.6, §1.4). Serialised as `"sum"` / `"gen2"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Synthesis {
@@ -51,8 +52,8 @@ pub enum Synthesis {
     Gen2,
 }
 
-/// How the iterative reconstruction adds its correction (spec §5.6). Serialised as `"full"` /
-/// `"positive_only"`.
+/// How the iterative reconstruction adds its correction (`docs/methods/reconstruction-2d.md` §5.6).
+/// Serialised as `"full"` / `"positive_only"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ResidualUpdate {
@@ -66,11 +67,12 @@ pub enum ResidualUpdate {
 /// Every user parameter of MRLens, with the paper's defaults (`MrLensParams::default()` =
 /// [`MrLensParams::paper_ksigma`]`(3.0)`).
 ///
-/// **Presets and overrides.** `preset` selects the eight switches of spec §5.8 (`ks_nyquist`,
-/// `border`, `noise_norms`, `noise_level`, `fdr_rule`, `mem_solver`, `synthesis`,
-/// `residual_update`). Each switch is an `Option`: `None` (key absent) takes the preset's value,
-/// `Some` (key present) overrides it, whatever the preset. [`MrLensParams::switches`] gives the
-/// resolved values. All other keys are identical in both presets.
+/// **Presets and overrides.** `preset` selects the eight switches of
+/// `docs/methods/reconstruction-2d.md` §5.8 (`ks_nyquist`, `border`, `noise_norms`, `noise_level`,
+/// `fdr_rule`, `mem_solver`, `synthesis`, `residual_update`). Each switch is an `Option`: `None`
+/// (key absent) takes the preset's value, `Some` (key present) overrides it, whatever the preset.
+/// [`MrLensParams::switches`] gives the resolved values. All other keys are identical in both
+/// presets.
 ///
 /// TOML example: `reconstructor = { name = "mrlens", k_sigma = 3.5, scales = 6 }`, or
 /// `{ name = "mrlens", preset = "compat", mem_solver = "root_finder" }`.
@@ -92,19 +94,21 @@ pub struct MrLensParams {
     pub positive_only: bool,
     /// Bands below this (0-based) are never significant and are zeroed; < scales − 1.
     pub first_detect_scale: usize,
-    /// Remove isolated support pixels (spec §5.3).
+    /// Remove isolated support pixels (`docs/methods/reconstruction-2d.md` §5.3).
     pub remove_isolated: bool,
     /// FDR level α ∈ (0, 0.5] (`detection = "fdr"`).
     pub fdr_alpha: f64,
     /// FDR growth g > 0 of the per-band level `α_b = min(α g^b, 0.5)`.
     pub fdr_growth: f64,
-    /// Iterations of the support-constrained reconstruction (spec §5.6); ≥ 1.
+    /// Iterations of the support-constrained reconstruction (`docs/methods/reconstruction-2d.md`
+    /// §5.6); ≥ 1.
     pub n_iter: usize,
     /// Zero the coarse plane of the filtered coefficients before reconstructing.
     pub drop_coarse: bool,
     /// Clip the final map (and the maps of the α search) at 0.
     pub positivity: bool,
-    /// Multiplier of the α_b found by the search (spec §5.5); finite, ≥ 0.
+    /// Multiplier of the α_b found by the search (`docs/methods/reconstruction-2d.md` §5.5);
+    /// finite, ≥ 0.
     pub alpha_user: f64,
     /// Monte-Carlo noise realisations for the per-pixel band noise of masked or inhomogeneous
     /// data with a non-periodic border ([`crate::masked_noise`]; relative error of each σ_b(x)
@@ -145,7 +149,7 @@ impl Default for MrLensParams {
     }
 }
 
-/// The preset switches with every value resolved (spec §5.8 table).
+/// The preset switches with every value resolved (`docs/methods/reconstruction-2d.md` §5.8 table).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Switches {
     /// KS Nyquist policy.
@@ -167,7 +171,7 @@ pub struct Switches {
 }
 
 impl Preset {
-    /// The switches this preset sets (spec §5.8).
+    /// The switches this preset sets (`docs/methods/reconstruction-2d.md` §5.8).
     pub fn switches(self) -> Switches {
         match self {
             Preset::Clean => Switches {
@@ -195,8 +199,9 @@ impl Preset {
 }
 
 impl MrLensParams {
-    /// The paper's configuration (spec §5.8 `paper_ksigma(k)`): N_s = 6, k-sigma with the same
-    /// `k` on every band, isolated-pixel removal on, `Clean` switches, 10 iterations.
+    /// The paper's configuration (`docs/methods/reconstruction-2d.md` §5.8 `paper_ksigma(k)`): N_s
+    /// = 6, k-sigma with the same `k` on every band, isolated-pixel removal on, `Clean` switches,
+    /// 10 iterations.
     pub fn paper_ksigma(k: f64) -> Self {
         MrLensParams {
             preset: Preset::Clean,
@@ -226,8 +231,9 @@ impl MrLensParams {
         }
     }
 
-    /// The peak-count literature's driver settings (spec §5.8 `camelus_fdr()`): N_s = 5, FDR
-    /// with α = 0.05 and growth 2, isolated-pixel removal on, `Compat` switches.
+    /// The peak-count literature's driver settings (`docs/methods/reconstruction-2d.md` §5.8
+    /// `camelus_fdr()`): N_s = 5, FDR with α = 0.05 and growth 2, isolated-pixel removal on,
+    /// `Compat` switches.
     pub fn camelus_fdr() -> Self {
         MrLensParams {
             preset: Preset::Compat,

@@ -1,5 +1,5 @@
 //! The MRLens plan: everything that depends only on the survey, and the per-realisation
-//! pipeline of spec `reconstruction-2d.md` §5.1.
+//! pipeline of `docs/methods/reconstruction-2d.md` §5.1.
 
 use crate::band_filter::MemState;
 use crate::fdr::FdrRule;
@@ -18,9 +18,9 @@ use wlmap_starlet::{
 };
 
 /// MRLens bound to one grid: the KS plan, the gen-1 starlet plan and the band noise norms
-/// `ν_b(x)` (spec §1.7), with validated parameters. `Send + Sync`; [`MrLensPlan::reconstruct`]
-/// (via [`Plan`]) and [`MrLensPlan::filter_kappa`] take `&self` and allocate a fixed set of
-/// scratch arrays once per call.
+/// `ν_b(x)` (`docs/methods/reconstruction-2d.md` §1.7), with validated parameters. `Send + Sync`;
+/// [`MrLensPlan::reconstruct`] (via [`Plan`]) and [`MrLensPlan::filter_kappa`] take `&self` and
+/// allocate a fixed set of scratch arrays once per call.
 #[derive(Debug, Clone)]
 pub struct MrLensPlan {
     pub(crate) params: MrLensParams,
@@ -41,7 +41,7 @@ pub struct MrLensPlan {
     pub(crate) band_sigma_cache: LastCache<Vec<f64>, Vec<f64>>,
 }
 
-/// Everything MRLens computes for one map (spec §5.7).
+/// Everything MRLens computes for one map (`docs/methods/reconstruction-2d.md` §5.7).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MrLensOutput {
     /// The filtered convergence, `[ny][nx]`.
@@ -80,7 +80,7 @@ pub(crate) struct Scratch {
     pub wf: Array3<f64>,
     /// `T(I)`.
     pub wt: Array3<f64>,
-    /// Residual coefficients `E` of §5.6.
+    /// Residual coefficients `E` of `docs/methods/reconstruction-2d.md` §5.6.
     pub e: Array3<f64>,
     /// The image `I`.
     pub image: Array2<f64>,
@@ -196,8 +196,9 @@ impl MrLensPlan {
         Ok(())
     }
 
-    /// The noise level σ of the κ map (spec §1.9) by the configured estimator. `known` is the
-    /// data's per-component pixel σ (used by `Known`); `w0` the finest gen-1 band of the map.
+    /// The noise level σ of the κ map (`docs/methods/reconstruction-2d.md` §1.9) by the configured
+    /// estimator. `known` is the data's per-component pixel σ (used by `Known`); `w0` the finest
+    /// gen-1 band of the map.
     fn noise_level(
         &self,
         kappa: ArrayView2<f64>,
@@ -228,8 +229,8 @@ impl MrLensPlan {
         Ok(sigma)
     }
 
-    /// MRLens on a convergence map (spec §5.1 steps 1–6): `kappa_n` is the unsmoothed KS
-    /// E-mode map `[ny][nx]`; `known_sigma` its per-pixel noise σ, needed when
+    /// MRLens on a convergence map (`docs/methods/reconstruction-2d.md` §5.1 steps 1–6): `kappa_n`
+    /// is the unsmoothed KS E-mode map `[ny][nx]`; `known_sigma` its per-pixel noise σ, needed when
     /// `noise_level = "known"` (ignored otherwise).
     pub fn filter_kappa(
         &self,
@@ -489,8 +490,8 @@ impl Plan for MrLensPlan {
 }
 
 impl MrLensPlan {
-    /// Packs an [`MrLensOutput`] as a [`Reconstruction`] (spec §5.7; contract of the method
-    /// crates).
+    /// Packs an [`MrLensOutput`] as a [`Reconstruction`] (`docs/methods/reconstruction-2d.md` §5.7;
+    /// contract of the method crates).
     pub fn to_reconstruction(&self, out: MrLensOutput) -> Reconstruction {
         let (ny, nx) = (self.grid.ny, self.grid.nx);
         let j_planes = out.support.shape()[0];

@@ -1,10 +1,11 @@
 //! The multiresolution support: which wavelet coefficients are significant (spec
-//! `reconstruction-2d.md` §5.2).
+//! `docs/methods/reconstruction-2d.md` §5.2).
 
 use crate::fdr::{fdr_band_alpha, fdr_cut, two_sided_p_value, FdrRule};
 use serde::{Deserialize, Serialize};
 
-/// How significant coefficients are detected (spec §5.2). Serialised as `"k_sigma"` / `"fdr"`.
+/// How significant coefficients are detected (`docs/methods/reconstruction-2d.md` §5.2). Serialised
+/// as `"k_sigma"` / `"fdr"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Detection {
@@ -15,9 +16,10 @@ pub enum Detection {
     Fdr,
 }
 
-/// k-sigma support of one band (spec §5.2): `mask[i] = |w[i]| > k σ_b[i]` (strict), or
-/// `w[i] > k σ_b[i]` when `positive_only`. Returns the number of significant coefficients.
-/// `w`, `sigma_b` and `mask` are the band's pixels in the same order.
+/// k-sigma support of one band (`docs/methods/reconstruction-2d.md` §5.2):
+/// `mask[i] = |w[i]| > k σ_b[i]` (strict), or `w[i] > k σ_b[i]` when `positive_only`. Returns the
+/// number of significant coefficients. `w`, `sigma_b` and `mask` are the band's pixels in the same
+/// order.
 pub fn ksigma_band_support(
     w: &[f64],
     sigma_b: &[f64],
@@ -34,11 +36,11 @@ pub fn ksigma_band_support(
     n
 }
 
-/// FDR support of band `band` (spec §5.2): p-values `erfc(|w|/(√2 σ_b))`, Benjamini–Hochberg at
-/// `α_b = min(α g^b, 0.5)` with `rule`; with `positive_only` a coefficient must also be > 0.
-/// `scratch` (length ≥ the band's pixel count) holds the sorted p-values. Returns the
-/// number of significant coefficients and the equivalent threshold `k_b` for the MEM rule
-/// (`Φ⁻¹(1 − p_cut/2)`, 5 when undefined or outside `(0, 5)`).
+/// FDR support of band `band` (`docs/methods/reconstruction-2d.md` §5.2): p-values
+/// `erfc(|w|/(√2 σ_b))`, Benjamini–Hochberg at `α_b = min(α g^b, 0.5)` with `rule`; with
+/// `positive_only` a coefficient must also be > 0. `scratch` (length ≥ the band's pixel count)
+/// holds the sorted p-values. Returns the number of significant coefficients and the equivalent
+/// threshold `k_b` for the MEM rule (`Φ⁻¹(1 − p_cut/2)`, 5 when undefined or outside `(0, 5)`).
 #[allow(clippy::too_many_arguments)]
 pub fn fdr_band_support(
     w: &[f64],

@@ -1,4 +1,4 @@
-//! End-to-end tests of the MRLens pipeline (spec `reconstruction-2d.md` tests item 12).
+//! End-to-end tests of the MRLens pipeline (`docs/methods/reconstruction-2d.md` tests item 12).
 
 use crate::*;
 use ndarray::{Array2, Array3, Axis};
@@ -90,7 +90,8 @@ fn noise_only_input_at_k4_gives_a_small_support_and_a_faint_map() {
         let rms = (kappa.iter().map(|v| v * v).sum::<f64>() / kappa.len() as f64).sqrt();
         // "|κ| ≪ σ": the filtered noise map keeps less than 1% of the noise power (rms below
         // σ/10; measured 0.04–0.06 σ). Single pixels can exceed σ: a coefficient just below
-        // k σ_b has a ≈ 1, hence α_eff ≈ 0, and is kept almost unshrunk by design (§5.4).
+        // k σ_b has a ≈ 1, hence α_eff ≈ 0, and is kept almost unshrunk by design
+        // (`docs/methods/reconstruction-2d.md` §5.4).
         assert!(rms < 0.1 * sigma, "seed {seed}: rms κ = {rms}, σ = {sigma}");
     }
     // Each band's expected number of false support pixels is 4096 · 2Φ(−4) = 0.26 (expectation
@@ -185,7 +186,7 @@ fn alpha_search_end_state_holds(out: &MrLensOutput, b: usize) -> bool {
 }
 
 /// `s_b` of every band for the coefficients of `data` filtered with the α vector `alpha`
-/// (spec §5.5 steps 2–4, outside the search loop).
+/// (`docs/methods/reconstruction-2d.md` §5.5 steps 2–4, outside the search loop).
 fn residuals_for(p: &MrLensPlan, data: &ShearMaps, k_b: &[f64], alpha: &[f64]) -> Vec<f64> {
     use crate::band_filter::{filter_coefficients, normalised_residual_rms};
     let ks = KaiserSquires::new(64, 64, p.switches().ks_nyquist).unwrap();
@@ -236,13 +237,13 @@ fn residuals_for(p: &MrLensPlan, data: &ShearMaps, k_b: &[f64], alpha: &[f64]) -
         .collect()
 }
 
-// The end state is NOT guaranteed by §5.5 as written: all bands are bisected at once, but s_b
-// also depends on the other bands' α (through T∘Sum: the starlet is redundant), and a bracket
-// decision taken early, while the other α were far from their final values, is never revisited.
-// Measured over 20 maps (10 noise, 10 cluster + noise), bands ending in neither state:
-// clean k = 3: 0/100, clean k = 4: 5/100, compat k = 3: 1/100, compat k = 4: 4/100, always at
-// dyadic α (50, 25, 12.5, 6.25, 3.125). So this test checks, for every band that does not reach
-// the end state, that a bisection of that band alone, with the other bands' α held at their
+// The end state is NOT guaranteed by `docs/methods/reconstruction-2d.md` §5.5 as written: all bands
+// are bisected at once, but s_b also depends on the other bands' α (through T∘Sum: the starlet is
+// redundant), and a bracket decision taken early, while the other α were far from their final
+// values, is never revisited. Measured over 20 maps (10 noise, 10 cluster + noise), bands ending in
+// neither state: clean k = 3: 0/100, clean k = 4: 5/100, compat k = 3: 1/100, compat k = 4: 4/100,
+// always at dyadic α (50, 25, 12.5, 6.25, 3.125). So this test checks, for every band that does not
+// reach the end state, that a bisection of that band alone, with the other bands' α held at their
 // final values, does reach it: the per-band search is right and the failures are the coupling.
 // The ignored test below is the spec's expectation on a counterexample.
 #[test]
@@ -309,7 +310,7 @@ fn alpha_search_ends_with_unit_residuals_or_at_a_bracket_end() {
 // other bands had α ∈ {25, 75}; band 3 later settled at α = 1.37, and with that value s_4 stays
 // in 0.87–0.91 for every α_4 ∈ [10, 100] (s_4 ≈ 1.01–1.05 with α_3 ≥ 25).
 #[test]
-#[ignore = "spec §5.5 end state not reached through inter-band coupling; see comment"]
+#[ignore = "`docs/methods/reconstruction-2d.md` §5.5 end state not reached through inter-band coupling; see comment"]
 fn alpha_search_end_state_in_a_coupled_compat_case() {
     let sigma = sigma_pix();
     let p = plan(MrLensParams {

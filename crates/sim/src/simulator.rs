@@ -16,7 +16,7 @@ use wlmap_halo::{Concentration, TruncatedNfw};
 /// source-independent Σ(R) and ΔΣ(R)·(−cos 2φ, −sin 2φ) on the grid (with sub-pixel sampling if
 /// asked), the per-bin lensing efficiencies ⟨Σ_cr⁻¹⟩_b and the noiseless tomographic shear.
 /// Because γ_b(θ) = ΔΣ(R)⟨Σ_cr⁻¹⟩_b, no redshift integral is done per pixel
-/// (`simulation.md` §9.1). Each realisation then only draws noise.
+/// (`docs/methods/simulation.md` §9.1). Each realisation then only draws noise.
 #[derive(Debug, Clone)]
 pub struct FieldSimulator {
     field: FieldSpec,
@@ -243,7 +243,7 @@ fn draw_noise(
 
 /// Σ(R) and ΔΣ(R)·(−cos 2φ), ΔΣ(R)·(−sin 2φ) on the grid, averaged over n × n sub-pixels
 /// centred at (i − ½ + (k + ½)/n, j − ½ + (l + ½)/n). At θ = 0 exactly, γ = 0 and Σ is the mean
-/// surface density inside the disc of the sampling cell's area (`simulation.md` §6.3).
+/// surface density inside the disc of the sampling cell's area (`docs/methods/simulation.md` §6.3).
 fn profile_on_grid(
     halo: &TruncatedNfw,
     config: &SimConfig,
@@ -278,7 +278,8 @@ fn profile_on_grid(
                     let r = d_l * t2.sqrt();
                     ss += halo.sigma(r);
                     let ds = halo.delta_sigma(r);
-                    // cos 2φ = (Δx² − Δy²)/θ², sin 2φ = 2ΔxΔy/θ² (no trigonometry, §5.4).
+                    // cos 2φ = (Δx² − Δy²)/θ², sin 2φ = 2ΔxΔy/θ² (no trigonometry,
+                    // `docs/methods/simulation.md` §5.4).
                     s1 -= ds * (dx * dx - dy * dy) / t2;
                     s2 -= ds * (2.0 * dx * dy) / t2;
                 }

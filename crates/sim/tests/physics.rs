@@ -1,4 +1,5 @@
-//! Physics and reproducibility tests of the field simulator (`simulation.md`, tests 8, 9, 13–15).
+//! Physics and reproducibility tests of the field simulator (`docs/methods/simulation.md`, tests 8,
+//! 9, 13–15).
 
 use ndarray::Axis;
 use serde_json::Value;
@@ -22,8 +23,9 @@ fn single_plane_config(supersample: usize) -> SimConfig {
     }
 }
 
-/// Spec §6.4: the grid reference pixels, centre sampling and 16 × 16 supersampling, to 1e-10
-/// absolute (the reference is accurate to ~1e-13; both sides evaluate the same closed forms).
+/// `docs/methods/simulation.md` §6.4: the grid reference pixels, centre sampling and 16 × 16
+/// supersampling, to 1e-10 absolute (the reference is accurate to ~1e-13; both sides evaluate the
+/// same closed forms).
 #[test]
 fn grid_reference_pixels_match_the_spec() {
     let r = reference();
@@ -108,9 +110,9 @@ fn tangential_shear_is_positive_around_a_halo() {
     }
 }
 
-/// Spec §9: the 2D signal is the galaxy-weighted mean of the 30 bins, ⟨Σ_cr⁻¹⟩_2D equals
-/// (1/30)Σ_b⟨Σ_cr⁻¹⟩_b, and the example values of κ_2D and γ_t,2D at R = 0.5 h⁻¹Mpc hold to 1e-6
-/// (the efficiency integrals are quadrature-limited at ~1e-7).
+/// `docs/methods/simulation.md` §9: the 2D signal is the galaxy-weighted mean of the 30 bins,
+/// ⟨Σ_cr⁻¹⟩_2D equals (1/30)Σ_b⟨Σ_cr⁻¹⟩_b, and the example values of κ_2D and γ_t,2D at R = 0.5
+/// h⁻¹Mpc hold to 1e-6 (the efficiency integrals are quadrature-limited at ~1e-7).
 #[test]
 fn projected_signal_matches_the_example_2d_values() {
     let r = reference();

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// How the à trous filter reads pixels outside `[0, N)` (spec `reconstruction-2d.md` §1.5).
+/// How the à trous filter reads pixels outside `[0, N)` (`docs/methods/reconstruction-2d.md` §1.5).
 ///
 /// | border | index rule for `i < 0` / `i ≥ N` | equivalent |
 /// |---|---|---|

@@ -2,7 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Which starlet (spec `reconstruction-2d.md` §1.2–§1.3). Serialised as `"first"` / `"second"`.
+/// Which starlet (`docs/methods/reconstruction-2d.md` §1.2–§1.3). Serialised as `"first"` /
+/// `"second"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Generation {

@@ -3,7 +3,7 @@
 //! The isotropic undecimated B3-spline wavelet transform ("starlet", à trous) used by MRLens and
 //! GLIMPSE: first and second generation, five border rules, the exact inverses, the true adjoint
 //! of the analysis for every border, exact noise norms for the actual grid, and noise
-//! estimators (spec `reconstruction-2d.md` §1; Starck, Fadili & Murtagh 2007).
+//! estimators (`docs/methods/reconstruction-2d.md` §1; Starck, Fadili & Murtagh 2007).
 //!
 //! Conventions: maps are `[y][x]`; coefficients are `[N_s][y][x]` with bands `0 … J−1` (0
 //! finest) followed by the coarse plane, **N_s counting the coarse plane** (the paper's

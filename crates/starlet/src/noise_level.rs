@@ -1,4 +1,5 @@
-//! Noise level of a map from the data themselves (spec §1.9, `Mad` and `MedianResidual`).
+//! Noise level of a map from the data themselves (`docs/methods/reconstruction-2d.md` §1.9, `Mad`
+//! and `MedianResidual`).
 
 use crate::noise_norms::infinite_grid_noise_norms;
 use crate::{Generation, Starlet};
@@ -38,7 +39,8 @@ fn median_in_place(v: &mut [f64]) -> f64 {
     }
 }
 
-/// MAD noise estimate from the finest starlet band (spec §1.9, `Mad`):
+/// MAD noise estimate from the finest starlet band (`docs/methods/reconstruction-2d.md` §1.9,
+/// `Mad`):
 ///
 /// `σ̂ = median(|w_0 − median(w_0)|) / (0.6744897502 · ν_0)`,
 ///
@@ -58,11 +60,11 @@ pub fn mad_sigma(finest_band: ArrayView2<f64>, nu0: f64) -> Result<f64> {
 }
 
 impl Starlet {
-    /// MAD noise estimate of `image` (spec §1.9): computes the finest band `w_0` of this plan's
-    /// generation and border and applies [`mad_sigma`] with the infinite-grid `ν_0` of that
-    /// generation (0.8907963103 for gen 1, 0.9428834569 for gen 2) — the interior value; edge
-    /// pixels of non-periodic borders are a small fraction of a large map (the spec quotes a
-    /// ~0.3% low bias for `Cont` on 256²).
+    /// MAD noise estimate of `image` (`docs/methods/reconstruction-2d.md` §1.9): computes the
+    /// finest band `w_0` of this plan's generation and border and applies [`mad_sigma`] with the
+    /// infinite-grid `ν_0` of that generation (0.8907963103 for gen 1, 0.9428834569 for gen 2) —
+    /// the interior value; edge pixels of non-periodic borders are a small fraction of a large map
+    /// (the spec quotes a ~0.3% low bias for `Cont` on 256²).
     pub fn mad_sigma(&self, image: ArrayView2<f64>) -> Result<f64> {
         let coarse = Starlet::new(self.nx(), self.ny(), 2, self.border(), self.generation())?;
         let c = coarse.analysis(image)?;
@@ -71,11 +73,11 @@ impl Starlet {
     }
 }
 
-/// Median-residual noise estimate (spec §1.9, `MedianResidual`): `r = map − med₃ₓ₃(map)` with a
-/// clamped (`Cont`) border, then an iterated 3σ clip — iteration 1 takes mean and standard
-/// deviation (population, 1/n) of all `r`, iterations 2 and 3 of the `r` with
-/// `|r − mean| < 3σ` of the previous iteration — and `σ̂ = σ_3 / 0.972463` (Sparse2D's factor).
-/// Errors on an empty or non-finite map.
+/// Median-residual noise estimate (`docs/methods/reconstruction-2d.md` §1.9, `MedianResidual`):
+/// `r = map − med₃ₓ₃(map)` with a clamped (`Cont`) border, then an iterated 3σ clip — iteration 1
+/// takes mean and standard deviation (population, 1/n) of all `r`, iterations 2 and 3 of the `r`
+/// with `|r − mean| < 3σ` of the previous iteration — and `σ̂ = σ_3 / 0.972463` (Sparse2D's
+/// factor). Errors on an empty or non-finite map.
 pub fn median_residual_sigma(map: ArrayView2<f64>) -> Result<f64> {
     finite_values(map, "map")?;
     let (ny, nx) = map.dim();

@@ -1,4 +1,5 @@
-//! Noise norms: the standard deviation of each starlet band for unit white noise (spec §1.7).
+//! Noise norms: the standard deviation of each starlet band for unit white noise
+//! (`docs/methods/reconstruction-2d.md` §1.7).
 //!
 //! For unit white noise the coefficient `w_b(x) = Σ_x′ A_b(x, x′) n(x′)` has variance
 //! `ν_b(x)² = Σ_x′ A_b(x, x′)²`, the squared l2 norm of row `x` of the band operator `A_b`.
@@ -9,7 +10,8 @@
 //! two Kronecker products, `A_b = C_jʸ ⊗ C_jˣ − B_jʸ ⊗ B_jˣ` with `B_j = C_{j+1}` (gen 1) or
 //! `B_j = A_j C_{j+1}` (gen 2), hence
 //!
-//! `ν_b(y, x)² = ‖C_jʸ[y]‖² ‖C_jˣ[x]‖² − 2 ⟨C_jʸ[y], B_jʸ[y]⟩ ⟨C_jˣ[x], B_jˣ[x]⟩ + ‖B_jʸ[y]‖² ‖B_jˣ[x]‖²`
+//! `ν_b(y,
+//! x)² = ‖C_jʸ[y]‖² ‖C_jˣ[x]‖² − 2 ⟨C_jʸ[y], B_jʸ[y]⟩ ⟨C_jˣ[x], B_jˣ[x]⟩ + ‖B_jʸ[y]‖² ‖B_jˣ[x]‖²`
 //!
 //! and the coarse plane has `ν_J(y, x)² = ‖C_Jʸ[y]‖² ‖C_Jˣ[x]‖²`. This is the same quantity as
 //! transforming all N_pix Diracs and accumulating squares (the spec's recipe), for
@@ -21,7 +23,7 @@ use ndarray::Array3;
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Error, Result};
 
-/// Which noise norms a method uses (spec §1.7).
+/// Which noise norms a method uses (`docs/methods/reconstruction-2d.md` §1.7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum NoiseNorms {
@@ -35,8 +37,8 @@ pub enum NoiseNorms {
 }
 
 /// Sparse2D's empirical noise table for the gen-1 B3 starlet (`TabNormPaveB3Spline`, the
-/// "Sparse2D empirical" column of spec §1.7), bands 0–6. Sparse2D uses entry `J` for the coarse
-/// plane of a J-plane transform.
+/// "Sparse2D empirical" column of `docs/methods/reconstruction-2d.md` §1.7), bands 0–6. Sparse2D
+/// uses entry `J` for the coarse plane of a J-plane transform.
 pub const SPARSE2D_GEN1_NORMS: [f64; 7] = [
     0.889434, 0.200105, 0.0857724, 0.0413447, 0.0202689, 0.00995628, 0.00513504,
 ];
@@ -87,8 +89,9 @@ impl BandNorms {
 
 /// Noise norm of the coarse plane of a **zero-mean** map (every KS output) with `Periodic`
 /// borders: the periodic coarse filter sums to 1, so removing the mean removes `1/N_pix` of its
-/// squared norm: `ν_J,eff = sqrt(ν_J² − 1/N_pix)` (spec §1.7; 0.0052107841 for 64×64, J = 5).
-/// Clamped at 0 against rounding. Wavelet bands are unaffected (their filters vanish at k = 0).
+/// squared norm: `ν_J,eff = sqrt(ν_J² − 1/N_pix)` (`docs/methods/reconstruction-2d.md` §1.7;
+/// 0.0052107841 for 64×64, J = 5). Clamped at 0 against rounding. Wavelet bands are unaffected
+/// (their filters vanish at k = 0).
 pub fn coarse_norm_mean_removed(nu_coarse: f64, n_pix: usize) -> f64 {
     (nu_coarse * nu_coarse - 1.0 / n_pix as f64).max(0.0).sqrt()
 }
@@ -160,12 +163,12 @@ fn axis_row_stats(
 }
 
 impl Starlet {
-    /// Exact noise norms for this plan's grid, border and generation (spec §1.7,
-    /// `NoiseNorms::Exact`): `ν_b(x) = sqrt(Σ_x′ A_b(x, x′)²)`, bands `0 … J−1` then the coarse
-    /// plane. `Periodic` gives [`BandNorms::Uniform`] (all pixels are equivalent); every other
-    /// border gives [`BandNorms::PerPixel`]. Computed at plan time from the separable
-    /// structure (module docs); cost `O(J (nx² + ny²))` (`O(J (nx + ny))` for `Periodic`),
-    /// e.g. < 1 ms for 64².
+    /// Exact noise norms for this plan's grid, border and generation
+    /// (`docs/methods/reconstruction-2d.md` §1.7, `NoiseNorms::Exact`):
+    /// `ν_b(x) = sqrt(Σ_x′ A_b(x, x′)²)`, bands `0 … J−1` then the coarse plane. `Periodic` gives
+    /// [`BandNorms::Uniform`] (all pixels are equivalent); every other border gives
+    /// [`BandNorms::PerPixel`]. Computed at plan time from the separable structure (module docs);
+    /// cost `O(J (nx² + ny²))` (`O(J (nx + ny))` for `Periodic`), e.g. < 1 ms for 64².
     pub fn exact_noise_norms(&self) -> BandNorms {
         let (xl, yl) = self.axis_levels();
         let periodic = self.border() == Border::Periodic;
@@ -252,8 +255,8 @@ fn centred_dot(p: &[f64], q: &[f64]) -> f64 {
 /// Noise norms on an infinite grid (no border effects), bands `0 … J−1` then the coarse plane
 /// after J = `n_scales − 1` planes: the same separable formula as
 /// [`Starlet::exact_noise_norms`] with the 1D cumulative kernels `c_j = h_{j−1} * ⋯ * h_0`
-/// computed by full convolution. Equals the spec §1.7 table (e.g. gen 1: 0.8907963103,
-/// 0.2006638510, …; coarse after 1 plane: 70/256).
+/// computed by full convolution. Equals the `docs/methods/reconstruction-2d.md` §1.7 table (e.g.
+/// gen 1: 0.8907963103, 0.2006638510, …; coarse after 1 plane: 70/256).
 pub fn infinite_grid_noise_norms(generation: Generation, n_scales: usize) -> Result<Vec<f64>> {
     if !(2..=24).contains(&n_scales) {
         return Err(Error::param(

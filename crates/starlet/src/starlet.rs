@@ -8,16 +8,17 @@ use wlmap_core::{Error, Result};
 
 /// Starlet parameters as they appear in configurations (`scales = 6`, `border = "periodic"`,
 /// `generation = "first"`). `scales` = N_s counts all bands **including** the coarse plane
-/// (Sparse2D `-n` convention, spec §1.6): J = N_s − 1 wavelet planes.
+/// (Sparse2D `-n` convention, `docs/methods/reconstruction-2d.md` §1.6): J = N_s − 1 wavelet
+/// planes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StarletParams {
     /// N_s ≥ 2, all bands including the coarse plane; valid on a grid when 2^(N_s−1) < N on
     /// both axes.
     pub scales: usize,
-    /// Border rule (§1.5).
+    /// Border rule (`docs/methods/reconstruction-2d.md` §1.5).
     pub border: Border,
-    /// First or second generation (§1.2–§1.3).
+    /// First or second generation (`docs/methods/reconstruction-2d.md` §1.2–§1.3).
     pub generation: Generation,
 }
 
@@ -62,7 +63,7 @@ impl StarletParams {
 ///
 /// Smoothing `H_j` is separable, one pass along x then one along y, with the dilated B3-spline
 /// taps at `0, ±2^j, ±2^{j+1}` (weights 3/8, 1/4, 1/16) and the border rule applied
-/// independently on each axis (spec §1.1, §1.5).
+/// independently on each axis (`docs/methods/reconstruction-2d.md` §1.1, §1.5).
 #[derive(Debug, Clone)]
 pub struct Starlet {
     nx: usize,
@@ -127,8 +128,8 @@ impl Starlet {
     /// A plan for an `nx × ny` grid (note the order: x first) with `n_scales` = N_s bands
     /// including the coarse plane (J = N_s − 1 wavelet planes).
     ///
-    /// Errors (naming `scales`) unless `N_s ≥ 2` and `2^J < min(nx, ny)` (spec §1.6: a tap at
-    /// ±2^J would fold onto itself).
+    /// Errors (naming `scales`) unless `N_s ≥ 2` and `2^J < min(nx, ny)`
+    /// (`docs/methods/reconstruction-2d.md` §1.6: a tap at ±2^J would fold onto itself).
     pub fn new(
         nx: usize,
         ny: usize,
@@ -288,8 +289,8 @@ impl Starlet {
     /// layout).
     ///
     /// With `c_0 = image` and `j = 0 … J−1`: `c_{j+1} = H_j c_j`, and
-    /// - first generation: `w_j = c_j − c_{j+1}` (spec §1.2);
-    /// - second generation: `w_j = c_j − H_j c_{j+1}` (spec §1.3).
+    /// - first generation: `w_j = c_j − c_{j+1}` (`docs/methods/reconstruction-2d.md` §1.2);
+    /// - second generation: `w_j = c_j − H_j c_{j+1}` (`docs/methods/reconstruction-2d.md` §1.3).
     ///
     /// Output `[w_0, …, w_{J−1}, c_J]`. No allocation once `ws` has been sized for this plan.
     pub fn analysis_into(
@@ -344,7 +345,8 @@ impl Starlet {
         Ok(coeffs)
     }
 
-    /// Gen-1 exact inverse (`Sum`, spec §1.2, §1.4): `out = c_J + Σ_j w_j` (pointwise).
+    /// Gen-1 exact inverse (`Sum`, `docs/methods/reconstruction-2d.md` §1.2, §1.4):
+    /// `out = c_J + Σ_j w_j` (pointwise).
     pub fn synthesis_sum_into(
         &self,
         coeffs: ArrayView3<f64>,
@@ -378,9 +380,9 @@ impl Starlet {
         Ok(out)
     }
 
-    /// Gen-2 synthesis (`Gen2`, spec §1.3–§1.4): `c ← c_J`; for `j = J−1 … 0`:
-    /// `c ← H_j c + w_j`. Exact inverse of the second-generation analysis; applied to gen-1
-    /// coefficients it is Sparse2D's `rec_adjoint` (not the true adjoint of gen 1).
+    /// Gen-2 synthesis (`Gen2`, `docs/methods/reconstruction-2d.md` §1.3–§1.4): `c ← c_J`; for
+    /// `j = J−1 … 0`: `c ← H_j c + w_j`. Exact inverse of the second-generation analysis; applied
+    /// to gen-1 coefficients it is Sparse2D's `rec_adjoint` (not the true adjoint of gen 1).
     pub fn synthesis_gen2_into(
         &self,
         coeffs: ArrayView3<f64>,
@@ -432,7 +434,7 @@ impl Starlet {
     }
 
     /// True adjoint `Tᵀ` of the plan's analysis `T`, so that `⟨T x, y⟩ = ⟨x, Tᵀ y⟩` for every
-    /// border (spec §1.4). With `a ← c_J` and `j = J−1 … 0`:
+    /// border (`docs/methods/reconstruction-2d.md` §1.4). With `a ← c_J` and `j = J−1 … 0`:
     /// - first generation: `a ← H_jᵀ(a − w_j) + w_j`;
     /// - second generation: `a ← H_jᵀ(a − H_jᵀ w_j) + w_j` (from `w_j = (I − H_j²) c_j`).
     ///

@@ -76,7 +76,7 @@ impl Default for FieldSelection {
     }
 }
 
-/// `[classification]`: the truth box and edge rules of `study.md` §1.2.
+/// `[classification]`: the truth box and edge rules of `docs/methods/study.md` §1.2.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ClassificationOptions {

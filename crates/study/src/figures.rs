@@ -1,4 +1,5 @@
-//! The figures of a study report (`study.md` §1.3 plus ROC curves), drawn with wlmap-plot.
+//! The figures of a study report (`docs/methods/study.md` §1.3 plus ROC curves), drawn with
+//! wlmap-plot.
 
 use crate::config::StudyConfig;
 use crate::merge::{FieldResults, MergedResults};

@@ -111,7 +111,7 @@ pub fn detectors() -> Vec<DetectorInfo> {
     vec![
         detector!(
             "support-clumps",
-            "MRLens pipeline: ClumpFind on the support-connected map (study.md §1.1)",
+            "MRLens pipeline: ClumpFind on the support-connected map (docs/methods/study.md §1.1)",
             wlmap_detect::SupportClumps,
             wlmap_detect::SupportClumpsParams
         ),

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The shape catalogue inside [`CosmosConfig::data_dir`] (Schrabback et al. 2010, A&A 516, A63),
-/// gzip-compressed as the repository ships it (`data/cosmos/README.md`).
+/// gzip-compressed as the repository ships it (`data/README.md`).
 pub const COSMOS_CATALOGUE: &str = "cosmos_shapes.fits.gz";
 /// The same catalogue uncompressed; used when [`COSMOS_CATALOGUE`] is not in the directory.
 pub const COSMOS_CATALOGUE_UNCOMPRESSED: &str = "cosmos_shapes.fits";
@@ -28,7 +28,7 @@ pub struct CosmosConfig {
     pub out_dir: PathBuf,
     /// Rotated-noise realisations behind each S/N map (≥ 1). Default 100.
     pub realisations: u64,
-    /// Master seed of the noise realisations (seed chain of `conventions.md`, field 0,
+    /// Master seed of the noise realisations (seed chain of `docs/conventions.md`, field 0,
     /// purpose 0). Default 2024.
     pub master_seed: u64,
     /// Pixel side (arcmin, > 0). Default 0.5: ~17 galaxies per pixel at COSMOS's ~70 arcmin⁻².

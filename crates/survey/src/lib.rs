@@ -19,7 +19,7 @@
 //! Every configuration is a serde struct with documented defaults and a `validate()`; every
 //! error is a [`SurveyError`] naming the field, file or row; every output is written
 //! atomically once all computations have succeeded, and the same configuration gives the same
-//! files (seeded noise, `conventions.md`).
+//! files (seeded noise, `docs/conventions.md`).
 //!
 //! ```no_run
 //! use wlmap_survey::{run_cosmos, CosmosConfig};

@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use wlmap_core::{Plan, Purpose, Reconstruction};
 use wlmap_io::BinnedCatalog;
 
-/// The seed of rotated-noise realisation `realisation`: the chain of `conventions.md`,
+/// The seed of rotated-noise realisation `realisation`: the chain of `docs/conventions.md`,
 /// s = sm(sm(sm(sm(master) ⊕ field) ⊕ r) ⊕ purpose) with field 0 and purpose 0 (shape noise).
 pub fn noise_seed(master_seed: u64, realisation: u64) -> u64 {
     wlmap_core::stream_seed(master_seed, 0, realisation, Purpose::ShapeNoise)

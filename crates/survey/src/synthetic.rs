@@ -21,7 +21,8 @@ pub struct SyntheticField {
 }
 
 impl SyntheticField {
-    /// 20 galaxies/arcmin² (32,000 galaxies; 40 × 40 pixels of 1′, enough for MRLens's 6 scales), written to `dir/synthetic.fits`.
+    /// 20 galaxies/arcmin² (32,000 galaxies; 40 × 40 pixels of 1′, enough for MRLens's 6 scales),
+    /// written to `dir/synthetic.fits`.
     pub fn small(dir: &Path) -> SyntheticField {
         let (ra0, dec0) = (150.1_f64, 2.2_f64);
         let n = 32_000;
@@ -48,7 +49,7 @@ impl SyntheticField {
             let theta = x.hypot(y).max(1e-3);
             let gt = (1.0 / (2.0 * theta)).min(0.4);
             let phi = y.atan2(x);
-            // g1 = −γ_t cos 2φ, g2 = −γ_t sin 2φ (conventions.md).
+            // g1 = −γ_t cos 2φ, g2 = −γ_t sin 2φ (docs/conventions.md).
             f.e1.push(-gt * (2.0 * phi).cos() + 0.25 * normal(&mut rng));
             f.e2.push(-gt * (2.0 * phi).sin() + 0.25 * normal(&mut rng));
             f.ra.push(ra0 - x / (60.0 * dec0.to_radians().cos()));
@@ -89,9 +90,9 @@ impl SyntheticField {
         .unwrap();
     }
 
-    /// A COSMOS-like data directory: this catalogue as `cosmos_shapes.fits` (uncompressed) and an X-ray table
-    /// with a massive group on the halo (ID 1), a low-mass one 8′ north (ID 2) and a massive
-    /// one 1° away, outside the field (ID 3).
+    /// A COSMOS-like data directory: this catalogue as `cosmos_shapes.fits` (uncompressed) and an
+    /// X-ray table with a massive group on the halo (ID 1), a low-mass one 8′ north (ID 2) and a
+    /// massive one 1° away, outside the field (ID 3).
     pub fn write_cosmos_data_dir(&self, data: &Path) {
         std::fs::create_dir_all(data).unwrap();
         std::fs::copy(&self.path, data.join(crate::COSMOS_CATALOGUE_UNCOMPRESSED)).unwrap();

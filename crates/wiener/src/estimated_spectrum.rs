@@ -1,4 +1,5 @@
-//! The data-estimated signal spectrum of §4.4: annulus-averaged KS power minus the noise power.
+//! The data-estimated signal spectrum of `docs/methods/reconstruction-2d.md` §4.4: annulus-averaged
+//! KS power minus the noise power.
 
 use wlmap_core::Result;
 use wlmap_fourier::{frequency_magnitude, Complex64, IsotropicBinning};

@@ -1,4 +1,5 @@
-//! Iterative Wiener filtering for masks and non-uniform noise (spec §4.5).
+//! Iterative Wiener filtering for masks and non-uniform noise (`docs/methods/reconstruction-2d.md`
+//! §4.5).
 
 use wlmap_core::Result;
 use wlmap_fourier::{Complex64, Fft2Workspace, KaiserSquires};
@@ -34,7 +35,7 @@ pub(crate) struct IterationBuffers<'a> {
     pub(crate) work: &'a mut [Complex64],
 }
 
-/// Proximal-gradient Wiener iterations (spec §4.5) for
+/// Proximal-gradient Wiener iterations (`docs/methods/reconstruction-2d.md` §4.5) for
 /// min ½‖Σ^{−1/2}(γ − Hκ)‖² + ½ κ† S⁻¹ κ, H the `Complex` KS convergence → shear operator:
 ///
 /// x₀ = 0; r = w ⊙ (γ − H x_n); t = x_n + H† r; x_{n+1} = F⁻¹(W · F t),

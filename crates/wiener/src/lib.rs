@@ -1,11 +1,11 @@
 //! # wlmap-wiener
 //!
-//! Wiener filtering of the Kaiser–Squires convergence (`reconstruction-2d.md` §4): the direct
-//! filter κ̂_W = P_s/(P_s + P_n) κ̂_KS for stationary noise and the iterative proximal-gradient
-//! solution for masks and per-pixel noise (§4.5), with the signal spectrum P_s estimated from
-//! the data (default), flat, read from a table, or computed from linear theory (flat-sky
-//! Limber with the Eisenstein & Hu 1998 no-wiggle matter spectrum normalised to σ8). The plan
-//! reports the exact noise σ of the filtered map, σ_W² = (σ²/N_pix) Σ_{k≠0} W(k)².
+//! Wiener filtering of the Kaiser–Squires convergence (`docs/methods/reconstruction-2d.md` §4): the
+//! direct filter κ̂_W = P_s/(P_s + P_n) κ̂_KS for stationary noise and the iterative
+//! proximal-gradient solution for masks and per-pixel noise (§4.5), with the signal spectrum P_s
+//! estimated from the data (default), flat, read from a table, or computed from linear theory
+//! (flat-sky Limber with the Eisenstein & Hu 1998 no-wiggle matter spectrum normalised to σ8). The
+//! plan reports the exact noise σ of the filtered map, σ_W² = (σ²/N_pix) Σ_{k≠0} W(k)².
 //!
 //! The operators (FFT, `Complex` KS, |k| grid, annulus binning) come from `wlmap-fourier`;
 //! distances and lensing efficiencies for the theory spectrum from `wlmap-cosmo`.

@@ -13,8 +13,8 @@ pub(crate) fn flat_grid(ny: usize, nx: usize, amplitude: f64) -> Vec<f64> {
     vec![amplitude; ny * nx]
 }
 
-/// A tabulated spectrum converted to pixel units (§0) and evaluated at |k| of every FFT index
-/// with the chosen interpolation.
+/// A tabulated spectrum converted to pixel units (`docs/methods/reconstruction-2d.md` §0) and
+/// evaluated at |k| of every FFT index with the chosen interpolation.
 pub(crate) fn tabulated_grid(
     ny: usize,
     nx: usize,
@@ -31,9 +31,10 @@ pub(crate) fn tabulated_grid(
 }
 
 /// The linear-theory convergence spectrum of the survey's (projected) sources on the FFT
-/// grid: P(k) = C_ℓ/θ_pix² at ℓ = 2π|k|/θ_pix (§0), C_ℓ from [`ConvergenceSpectrum`] with the
-/// EH98 no-wiggle linear P(k) normalised to `theory_sigma8`. Evaluated exactly at every
-/// distinct |k| (once per (|k1|, |k2|) index pair), so no interpolation is involved.
+/// grid: P(k) = C_ℓ/θ_pix² at ℓ = 2π|k|/θ_pix (`docs/methods/reconstruction-2d.md` §0), C_ℓ from
+/// [`ConvergenceSpectrum`] with the EH98 no-wiggle linear P(k) normalised to `theory_sigma8`.
+/// Evaluated exactly at every distinct |k| (once per (|k1|, |k2|) index pair), so no interpolation
+/// is involved.
 pub(crate) fn theory_grid(survey: &Survey, params: &WienerParams) -> Result<Vec<f64>> {
     let cosmo = survey.cosmology;
     if params.theory_omega_b >= cosmo.omega_m {

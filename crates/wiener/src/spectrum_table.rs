@@ -76,8 +76,8 @@ impl SpectrumTable {
     }
 
     /// Converts to pixel units (k in cycles per pixel, P(k) = E|F|²/N_pix) for pixels of
-    /// `pixel_rad` radians (spec §0): from (ℓ, C_ℓ), k = ℓ θ/(2π) and P = C_ℓ/θ²; a
-    /// [`SpectrumUnits::Pixel`] table is returned unchanged.
+    /// `pixel_rad` radians (`docs/methods/reconstruction-2d.md` §0): from (ℓ, C_ℓ), k = ℓ θ/(2π)
+    /// and P = C_ℓ/θ²; a [`SpectrumUnits::Pixel`] table is returned unchanged.
     pub fn to_pixel_units(&self, units: SpectrumUnits, pixel_rad: f64) -> SpectrumTable {
         match units {
             SpectrumUnits::Pixel => self.clone(),

@@ -15,10 +15,10 @@ use crate::wiener_params::{
 use crate::wiener_plan::{SignalPrior, WienerPlan};
 use crate::NAME;
 
-/// Wiener filtering of the KS convergence (`reconstruction-2d.md` §4): the posterior mean of a
-/// Gaussian field with signal spectrum P_s under Gaussian noise, κ̂_W = P_s/(P_s + P_n) κ̂_KS for
-/// stationary noise (direct), or the proximal-gradient solution with per-pixel weights for
-/// masks and non-uniform noise (iterative). H is the unitary `Complex` Kaiser–Squires operator.
+/// Wiener filtering of the KS convergence (`docs/methods/reconstruction-2d.md` §4): the posterior
+/// mean of a Gaussian field with signal spectrum P_s under Gaussian noise, κ̂_W = P_s/(P_s + P_n)
+/// κ̂_KS for stationary noise (direct), or the proximal-gradient solution with per-pixel weights
+/// for masks and non-uniform noise (iterative). H is the unitary `Complex` Kaiser–Squires operator.
 ///
 /// ```
 /// use wlmap_core::{Cosmology, Grid, Reconstructor, RedshiftBin, Survey};

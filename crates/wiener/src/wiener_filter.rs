@@ -6,7 +6,8 @@ use wlmap_fourier::Complex64;
 use crate::wiener_params::DcPolicy;
 
 /// Per-frequency Wiener weights on the unshifted `[ny][nx]` FFT grid: W_E for κ_E and, when the
-/// B mode has its own spectrum, W_B for κ_B (otherwise B uses W_E, spec §4.1).
+/// B mode has its own spectrum, W_B for κ_B (otherwise B uses W_E,
+/// `docs/methods/reconstruction-2d.md` §4.1).
 ///
 /// W(k) = P_s(k)/(P_s(k) + P_n) with W = 0 where P_s + P_n = 0; W(0) = 0 (`DcPolicy::Zero`) or 1
 /// (`PassThrough`). Every W here is even on the grid, W(k) = W(−k) (the weights depend on |k|

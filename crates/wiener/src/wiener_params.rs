@@ -10,14 +10,15 @@ pub enum WienerMode {
     /// Direct for homogeneous noise, iterative for per-pixel noise (masks). `"auto"`.
     #[default]
     Auto,
-    /// Direct filter κ̂_W = W κ̂_KS (§4.2); requires homogeneous noise. `"direct"`.
+    /// Direct filter κ̂_W = W κ̂_KS (`docs/methods/reconstruction-2d.md` §4.2); requires
+    /// homogeneous noise. `"direct"`.
     Direct,
-    /// Iterative proximal-gradient solution (§4.5), for masks and non-uniform noise.
-    /// `"iterative"`.
+    /// Iterative proximal-gradient solution (`docs/methods/reconstruction-2d.md` §4.5), for masks
+    /// and non-uniform noise. `"iterative"`.
     Iterative,
 }
 
-/// Where the signal power spectrum P_s comes from (§4.4).
+/// Where the signal power spectrum P_s comes from (`docs/methods/reconstruction-2d.md` §4.4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SpectrumSource {
@@ -40,14 +41,14 @@ pub enum SpectrumSource {
 #[serde(rename_all = "snake_case")]
 pub enum SpectrumUnits {
     /// Multipole ℓ and the angular spectrum C_ℓ (radians², dimensionless κ); converted with
-    /// `reconstruction-2d.md` §0: P(k) = C_ℓ/θ_pix² at ℓ = 2π|k|/θ_pix. `"ell"`.
+    /// `docs/methods/reconstruction-2d.md` §0: P(k) = C_ℓ/θ_pix² at ℓ = 2π|k|/θ_pix. `"ell"`.
     #[default]
     Ell,
     /// |k| in cycles per pixel and P(k) in pixel units (white noise σ² has P = σ²). `"pixel"`.
     Pixel,
 }
 
-/// Interpolation of a 1D spectrum onto the 2D |k| grid (§4.3).
+/// Interpolation of a 1D spectrum onto the 2D |k| grid (`docs/methods/reconstruction-2d.md` §4.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Interpolation {
@@ -59,7 +60,7 @@ pub enum Interpolation {
     Nearest,
 }
 
-/// Treatment of the k = 0 mode (§4.3).
+/// Treatment of the k = 0 mode (`docs/methods/reconstruction-2d.md` §4.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DcPolicy {

@@ -16,7 +16,8 @@ use crate::wiener_params::{DcPolicy, WienerMode};
 pub(crate) enum SignalPrior {
     /// A data-independent P_s on the FFT grid (pixel units), used for E and B.
     Fixed(Vec<f64>),
-    /// Estimated from each realisation's KS map (§4.4), E and B separately.
+    /// Estimated from each realisation's KS map (`docs/methods/reconstruction-2d.md` §4.4), E and B
+    /// separately.
     Estimated(SpectrumEstimator),
 }
 
@@ -235,7 +236,7 @@ impl WienerPlan {
         Ok(r)
     }
 
-    /// Direct Wiener filter (§4.2) of homogeneous-noise data.
+    /// Direct Wiener filter (`docs/methods/reconstruction-2d.md` §4.2) of homogeneous-noise data.
     fn direct(&self, input: Input, sigma: f64) -> Result<Reconstruction> {
         let mut ws = self.ks.fft().workspace();
         let mut buf = input.gamma;
@@ -249,7 +250,8 @@ impl WienerPlan {
         Ok(r)
     }
 
-    /// Iterative Wiener filter (§4.5); `observer` sees x̂ after each iteration.
+    /// Iterative Wiener filter (`docs/methods/reconstruction-2d.md` §4.5); `observer` sees x̂ after
+    /// each iteration.
     fn iterative(
         &self,
         input: Input,

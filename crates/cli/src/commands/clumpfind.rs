@@ -3,12 +3,12 @@
 //!
 //! Two modes:
 //! - **project** (default): `ClumpFindParams::new` — nearest-peak (IDL) split, full
-//!   connectivity, edge clumps kept, no thin test, raw-value centroids (`clumpfind.md` §11);
-//!   `--min-pixels` defaults to Williams' IDL values, 20 in 2D and 6 in 3D.
+//!   connectivity, edge clumps kept, no thin test, raw-value centroids (`docs/methods/clumpfind.md`
+//!   §11); `--min-pixels` defaults to Williams' IDL values, 20 in 2D and 6 in 3D.
 //! - **`--cupid`**: `ClumpFindParams::cupid` — parity with Starlink CUPID: friends-of-friends
 //!   (ApJ) split, edge clumps rejected, thin clumps rejected, MaxBad = 0.05, CUPID tie-breaks and
 //!   configuration checks, background-subtracted centroids; `--min-pixels` defaults to CUPID's
-//!   beam-based MinPix (FWHM 2 pixels on every axis, `clumpfind.md` §9.1).
+//!   beam-based MinPix (FWHM 2 pixels on every axis, `docs/methods/clumpfind.md` §9.1).
 //!
 //! In both modes `--levels`, `--split`, `--connectivity`, `--min-pixels`,
 //! `--allow-edge`/`--reject-edge` and `--reject-thin`/`--keep-thin` override the mode's
@@ -200,7 +200,8 @@ fn build_params(
     let min_pix = match a.min_pixels {
         Some(m) => m,
         None if !a.cupid => {
-            // Williams' IDL defaults (clumpfind.md §11): 2D rejects pop < 20, 3D pop ≤ 5.
+            // Williams' IDL defaults (docs/methods/clumpfind.md §11): 2D rejects pop < 20, 3D pop ≤
+            // 5.
             if ndim == 2 {
                 20
             } else {
@@ -250,8 +251,8 @@ fn build_params(
     Ok(p)
 }
 
-/// CUPID's beam-based MinPix for the levels this cube gets (`clumpfind.md` §9.1). With fewer
-/// than 2 levels below the data maximum the formula does not apply, but CUPID's configuration
+/// CUPID's beam-based MinPix for the levels this cube gets (`docs/methods/clumpfind.md` §9.1). With
+/// fewer than 2 levels below the data maximum the formula does not apply, but CUPID's configuration
 /// checks (part of the preset) reject such a run anyway, with a message naming the level
 /// option; 1 is returned as a placeholder so that those checks report it.
 fn cupid_min_pix(levels: &Levels, ndim: usize, cube: &Array3<f64>) -> wlmap_core::Result<usize> {

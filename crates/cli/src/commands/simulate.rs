@@ -126,7 +126,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     header.push(HeaderCard::new(
         "PHOTOZ",
         "forward",
-        "photo-z model (simulation.md 8.1)",
+        "photo-z model (docs/methods/simulation.md 8.1)",
     )?);
     let file = ShearFile {
         survey,

@@ -1,6 +1,7 @@
 //! Shared helpers of the integration tests and examples: the paper survey, noiseless cluster
-//! shear computed from wlmap-halo and wlmap-cosmo (γ_b = ΔΣ(R)⟨Σ_cr⁻¹⟩_b, `simulation.md`
-//! §9.1), Gaussian shape noise, and the clump mass of `glimpse.md` §3.3.
+//! shear computed from wlmap-halo and wlmap-cosmo (γ_b = ΔΣ(R)⟨Σ_cr⁻¹⟩_b,
+//! `docs/methods/simulation.md` §9.1), Gaussian shape noise, and the clump mass of
+//! `docs/methods/glimpse.md` §3.3.
 #![allow(dead_code)]
 
 use ndarray::Array3;
@@ -107,7 +108,7 @@ pub fn add(a: &ShearMaps, b: &ShearMaps) -> ShearMaps {
 }
 
 /// Mass of the reconstruction within `radius` pixels of (32, 32), per plane:
-/// M_ℓ = ρ̄_m,com Σ δ (χ_ℓ θ_pix)² Δχ_ℓ (`glimpse.md` §3.3), χ_ℓ at the plane centre.
+/// M_ℓ = ρ̄_m,com Σ δ (χ_ℓ θ_pix)² Δχ_ℓ (`docs/methods/glimpse.md` §3.3), χ_ℓ at the plane centre.
 pub fn mass_within(rec: &Reconstruction, pixel_rad: f64, radius: f64) -> Vec<f64> {
     let d = distances();
     let rho = Cosmology::paper().omega_m * RHO_CRIT0;

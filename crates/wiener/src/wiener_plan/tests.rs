@@ -1,5 +1,5 @@
-//! Tests of the Wiener plan: the spec's identities (§ Tests item 9), noise level, spectra
-//! sources and bad input.
+//! Tests of the Wiener plan: the spec's identities (`docs/methods/reconstruction-2d.md` § Tests
+//! item 9), noise level, spectra sources and bad input.
 
 use super::*;
 use crate::{SpectrumSource, SpectrumUnits, Wiener, WienerParams};
@@ -154,8 +154,9 @@ fn unit_weight_iterations_stay_at_the_direct_solution_and_stop_early() {
     assert!(r.diagnostic("relative_change").unwrap() < 1e-13);
 }
 
-/// τ × the objective of §4.5 at x̂: ½ Σ_x w |γ − Hx|² + ½ (1/N) Σ_k [(1 − W_E)/W_E |x̂_E|² +
-/// (1 − W_B)/W_B |x̂_B|²] (P_s/τ = W/(1 − W)); modes with W = 0 must be 0 and contribute 0.
+/// τ × the objective of `docs/methods/reconstruction-2d.md` §4.5 at x̂: ½ Σ_x w |γ − Hx|² + ½ (1/N)
+/// Σ_k [(1 − W_E)/W_E |x̂_E|² + (1 − W_B)/W_B |x̂_B|²] (P_s/τ = W/(1 − W)); modes with W = 0 must
+/// be 0 and contribute 0.
 fn objective(
     ks: &KaiserSquires,
     filter: &WienerFilter,
