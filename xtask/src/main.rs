@@ -44,6 +44,15 @@ fn root() -> PathBuf {
         .to_path_buf()
 }
 
+/// Cargo's build directory: `CARGO_TARGET_DIR` if set (relative to the workspace root when
+/// relative), else `target/` in the workspace.
+fn target_dir() -> PathBuf {
+    match std::env::var_os("CARGO_TARGET_DIR") {
+        Some(d) if !d.is_empty() => root().join(d),
+        _ => root().join("target"),
+    }
+}
+
 fn cargo() -> Command {
     let mut c = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
     c.current_dir(root());
@@ -92,7 +101,7 @@ fn compare(args: &[String]) -> Result<()> {
     let mut b = cargo();
     b.args(["build", "--release", "--quiet", "-p", "wlmap"]);
     run(b, "cargo build --release")?;
-    let exe = root().join("target").join("release").join("wlmap");
+    let exe = target_dir().join("release").join("wlmap");
     if let Some(parent) = out.parent() {
         std::fs::create_dir_all(parent)
             .with_context(|| format!("cannot create {}", parent.display()))?;
