@@ -3,22 +3,12 @@
 //! evaluated with the FITS-standard formulas (Calabretta & Greisen 2002), puts pixel (0, 0)
 //! at the position of the galaxy binned there; bad input gives a one-line error and no file.
 
+mod common;
+use common::{assert_no_repeated_clause, run, stderr};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn wlmap() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wlmap"))
-}
-
-fn run(args: &[&str]) -> Output {
-    wlmap().args(args).output().expect("wlmap runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
-
-/// Failure with one `error:` line that mentions every needle.
+/// Failure with one `error:` line that mentions every needle and says nothing twice.
 fn assert_fails_with(o: &Output, needles: &[&str]) {
     assert!(!o.status.success(), "expected failure: {}", stderr(o));
     let e = stderr(o);
@@ -30,11 +20,12 @@ fn assert_fails_with(o: &Output, needles: &[&str]) {
     for n in needles {
         assert!(e.contains(n), "message {e:?} does not mention {n:?}");
     }
+    assert_no_repeated_clause(&e);
 }
 
 /// The cards of the header of the HDU whose `EXTNAME` is `extname` (`None`: primary), parsed
 /// from the raw file: 2880-byte blocks of 80-character cards up to `END`, data sizes from
-/// `BITPIX`, `NAXISn`, `PCOUNT` (FITS standard 4.0 §3–4, §7).
+/// `BITPIX`, `NAXISn`, `PCOUNT` (FITS standard 4.0, sects. 3–4 and 7).
 fn raw_header(path: &Path, extname: Option<&str>) -> Vec<(String, String)> {
     let bytes = std::fs::read(path).unwrap();
     let mut pos = 0;
@@ -366,6 +357,20 @@ fn bad_input_gives_one_clear_error_and_no_output() {
             .concat(),
             vec!["/nonexistent/cat.fits"],
         ),
+        // No redshift column and no source_z / source_smail: said once.
+        (
+            [
+                &["catalog", "bin", "--catalog", g][..],
+                &SIGNS,
+                &["--out", o_str],
+            ]
+            .concat(),
+            vec![
+                "source_z",
+                "no redshift column",
+                "give source_z or source_smail",
+            ],
+        ),
         // An unknown key is named.
         (
             [
@@ -489,7 +494,12 @@ fn catalogue_to_map_to_peaks_keeps_the_sky_through_the_cli() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&peaks).unwrap();
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
-    assert_eq!(lines.next(), Some("id,x,y,plane,z,peak,npix,sum,ra,dec"));
+    assert_eq!(
+        lines.next(),
+        Some(
+            "id,x,y,plane,z,peak_x,peak_y,peak_plane,peak_z,peak,npix,sum,ra,dec,peak_ra,peak_dec"
+        )
+    );
     let rows: Vec<Vec<f64>> = lines
         .map(|l| {
             l.split(',')
@@ -498,14 +508,24 @@ fn catalogue_to_map_to_peaks_keeps_the_sky_through_the_cli() {
         })
         .collect();
     // The blob is found where it is (the Gaussian smoothing keeps its centre), and its sky
-    // position is the WCS of its centroid, to the 1e-7° printed precision.
+    // positions are the WCS of its centroid and of its peak pixel, to the 1e-7° printed
+    // precision.
     let blob = rows
         .iter()
         .find(|r| (r[1] - 20.0).abs() < 1.0 && (r[2] - 12.0).abs() < 1.0)
         .unwrap_or_else(|| panic!("no detection at the blob: {text}"));
     let (ra_b, dec_b) = wcs.pixel_to_world(blob[1], blob[2]);
     assert!(
-        (blob[8] - ra_b).abs() < 1e-7 && (blob[9] - dec_b).abs() < 1e-7,
+        (blob[12] - ra_b).abs() < 1e-7 && (blob[13] - dec_b).abs() < 1e-7,
+        "{blob:?}"
+    );
+    assert!(
+        (blob[5] - 20.0).abs() <= 1.0 && (blob[6] - 12.0).abs() <= 1.0,
+        "{blob:?}"
+    );
+    let (ra_p, dec_p) = wcs.pixel_to_world(blob[5], blob[6]);
+    assert!(
+        (blob[14] - ra_p).abs() < 1e-7 && (blob[15] - dec_p).abs() < 1e-7,
         "{blob:?}"
     );
 }

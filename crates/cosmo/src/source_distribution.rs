@@ -7,7 +7,7 @@ use crate::incomplete_gamma::lower_incomplete_gamma;
 use crate::root_finding::brent;
 
 /// Smail-type source distribution n(z) ∝ z^α exp[−(z/z0)^β], truncated to true redshifts
-/// [0, z_max] and normalised there (`simulation.md` §7; NICAEA's "ludo" form).
+/// [0, z_max] and normalised there (`docs/methods/simulation.md` §7; NICAEA's "ludo" form).
 ///
 /// Every integral is closed-form through the lower incomplete gamma function:
 /// ∫₀^z t^α e^{−(t/z0)^β} dt = (z0^{α+1}/β) γ((α+1)/β, (z/z0)^β).
@@ -149,13 +149,7 @@ mod tests {
     use crate::GaussLegendre;
 
     fn sources() -> serde_json::Value {
-        let text = std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/reference/simulation_values.json"
-        ))
-        .expect("reference file");
-        let v: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
-        v["sources"].clone()
+        wlmap_testdata::reference_json("simulation_values.json")["sources"].clone()
     }
 
     #[test]

@@ -1,5 +1,5 @@
-//! The baseline detector for methods without a support (`study.md` §2): CLFIND with the
-//! lowest level at k times the map's noise σ.
+//! The baseline detector for methods without a support (`docs/methods/study.md` §2): CLFIND with
+//! the lowest level at k times the map's noise σ.
 
 use crate::clumps_detector::check_common;
 use crate::detector::{
@@ -17,8 +17,9 @@ use wlmap_core::{Documented, Error, ParamDoc, Reconstruction, Result};
 ///
 /// Reason: the 2D maps this detector serves (KS + Gaussian, Wiener) are linear filters of the
 /// shear, smooth on the filter scale, with no single-pixel artefacts; a size cut would act as a
-/// second, hidden threshold. With Williams' 20 pixels (`clumpfind.md` §11) KS + Gaussian (σ = 2′)
-/// at "3σ" gives 0.008 false detections per noise-only map, the rate of a ≈ 4.4σ peak threshold.
+/// second, hidden threshold. With Williams' 20 pixels (`docs/methods/clumpfind.md` §11) KS +
+/// Gaussian (σ = 2′) at "3σ" gives 0.008 false detections per noise-only map, the rate of a ≈ 4.4σ
+/// peak threshold.
 ///
 /// Measurement (`docs/results.md`; pure noise, 1000 realisations, KS + Gaussian σ = 2′, 56 × 56
 /// pixels inside the edge cut): 0.763 / 0.156 / 0.028 clumps per map at k = 3 / 3.5 / 4 with
@@ -35,10 +36,10 @@ pub struct SnrClumpsParams {
     /// Lowest level in units of the plane's noise σ; default 3.
     pub k: f64,
     /// Level spacing in units of σ; default 2, Williams et al.'s (1994) optimum ΔT ≈ 2σ
-    /// (`clumpfind.md` §11).
+    /// (`docs/methods/clumpfind.md` §11).
     pub delta_sigma: f64,
     /// Minimum clump size; `None` (default) = 1 pixel in 2D (`SNR_CLUMPS_MIN_PIX_2D`), 6 voxels
-    /// in 3D (Williams' IDL default, `clumpfind.md` §11).
+    /// in 3D (Williams' IDL default, `docs/methods/clumpfind.md` §11).
     pub min_pix: Option<usize>,
     /// Split rule; default [`Variant::Idl`].
     pub variant: Variant,
@@ -210,12 +211,19 @@ impl Detector for SnrClumps {
             map_statistics(&rec.map, &result.labels, result.clumps.len())
                 .into_iter()
                 .map(|m| {
-                    let plane = is_volumetric(rec).then_some(m.centroid[2]);
+                    let volumetric = is_volumetric(rec);
+                    let plane = volumetric.then_some(m.centroid[2]);
+                    let [px, py, pp] = m.peak_pos;
+                    let peak_plane = volumetric.then_some(pp);
                     Detection {
                         x: m.centroid[0],
                         y: m.centroid[1],
                         plane,
                         z: plane.and_then(|pc| plane_redshift(&rec.planes, pc)),
+                        peak_x: px,
+                        peak_y: py,
+                        peak_plane,
+                        peak_z: peak_plane.and_then(|p| plane_redshift(&rec.planes, p as f64)),
                         peak: m.peak,
                         npix: m.npix,
                         sum: m.sum,
@@ -231,31 +239,41 @@ struct LabelStats {
     npix: usize,
     sum: f64,
     peak: f64,
+    /// (x, y, p) of the largest value (the first in memory order on equal values).
+    peak_pos: [usize; 3],
     centroid: [f64; 3],
 }
 
-/// npix, Σ v, max v and Σ v r / Σ v for labels 1 … n (r = (x, y, p)).
+/// npix, Σ v, max v and its pixel, and Σ v r / Σ v for labels 1 … n (r = (x, y, p)).
 fn map_statistics(values: &Array3<f64>, labels: &Array3<u32>, n: usize) -> Vec<LabelStats> {
-    let mut acc: Vec<(usize, f64, f64, [f64; 3])> = vec![(0, 0.0, f64::NEG_INFINITY, [0.0; 3]); n];
+    let mut acc: Vec<LabelStats> = (0..n)
+        .map(|_| LabelStats {
+            npix: 0,
+            sum: 0.0,
+            peak: f64::NEG_INFINITY,
+            peak_pos: [0; 3],
+            centroid: [0.0; 3],
+        })
+        .collect();
     for (((p, y, x), &l), &v) in labels.indexed_iter().zip(values.iter()) {
         if l != 0 {
             let a = &mut acc[l as usize - 1];
-            a.0 += 1;
-            a.1 += v;
-            a.2 = a.2.max(v);
-            a.3[0] += v * x as f64;
-            a.3[1] += v * y as f64;
-            a.3[2] += v * p as f64;
+            a.npix += 1;
+            a.sum += v;
+            if v > a.peak {
+                a.peak = v;
+                a.peak_pos = [x, y, p];
+            }
+            a.centroid[0] += v * x as f64;
+            a.centroid[1] += v * y as f64;
+            a.centroid[2] += v * p as f64;
         }
     }
-    acc.into_iter()
-        .map(|(npix, sum, peak, svr)| LabelStats {
-            npix,
-            sum,
-            peak,
-            centroid: svr.map(|s| s / sum),
-        })
-        .collect()
+    for a in &mut acc {
+        let sum = a.sum;
+        a.centroid = a.centroid.map(|s| s / sum);
+    }
+    acc
 }
 
 #[cfg(test)]

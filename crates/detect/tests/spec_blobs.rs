@@ -1,17 +1,20 @@
-//! The formula-defined blob tables of `clumpfind.md` ("Tests this spec implies"): clump counts
-//! and pixel counts exactly (they come from CUPID), raw-value centroids to the 3 printed
-//! decimals, peaks to the printed digits.
+//! The formula-defined blob tables of `docs/methods/clumpfind.md` ("Tests this spec implies"):
+//! clump counts and pixel counts exactly (they come from CUPID), raw-value centroids to the 3
+//! printed decimals, peaks to the printed digits.
 
 use ndarray::{Array2, Array3, Axis};
-use ndarray_npy::read_npy;
 use wlmap_detect::{
     clumpfind_2d, clumpfind_3d, CentroidWeight, ClumpFindParams, ClumpResult, Levels, Variant,
 };
 
-const REFERENCE_DIR: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/reference/clumpfind"
-);
+/// A golden input of `tests/data/clumpfind/` with `D` axes.
+fn golden_input<D: ndarray::Dimension>(file: &str) -> ndarray::Array<f64, D> {
+    let path = wlmap_testdata::clumpfind_dir().join(file);
+    wlmap_io::read_npy(&path)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .into_dimensionality::<D>()
+        .expect("dimensions of the golden file")
+}
 
 /// v[y][x] = Σ A exp(−[(x − x0)² + (y − y0)²]/(2s²)), 64 × 64.
 fn blobs2d() -> Array2<f64> {
@@ -84,7 +87,7 @@ fn formula_blobs_equal_the_reference_inputs() {
     // The golden inputs are these formulas in CUPID orientation (npy[x][y], npy[x][y][p]);
     // both are evaluated in f64 by the same expression, so we expect agreement to rounding of
     // exp (a few ulp of values ≤ 20).
-    let v2: Array2<f64> = read_npy(format!("{REFERENCE_DIR}/blobs2d_apj_n2_input.npy")).unwrap();
+    let v2: Array2<f64> = golden_input("blobs2d_apj_n2_input.npy");
     let ours = blobs2d();
     let max2 = v2
         .t()
@@ -93,7 +96,7 @@ fn formula_blobs_equal_the_reference_inputs() {
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
     assert!(max2 < 1e-13, "2D blobs differ by {max2}");
-    let v3: Array3<f64> = read_npy(format!("{REFERENCE_DIR}/blobs3d_apj_n3_input.npy")).unwrap();
+    let v3: Array3<f64> = golden_input("blobs3d_apj_n3_input.npy");
     let ours = blobs3d();
     let max3 = v3
         .permuted_axes([2, 1, 0])
@@ -194,7 +197,7 @@ fn blobs2d_apj_delta_3_merges_the_close_pair() {
 
 #[test]
 fn blobs2d_apj_delta_4_separates_the_pair_again() {
-    // Levels 9, 5, 1: not monotonic in ΔT (clumpfind.md §12.1).
+    // Levels 9, 5, 1: not monotonic in ΔT (docs/methods/clumpfind.md §12.1).
     let p = table_params(4.0, Variant::Apj, None);
     assert_eq!(p.levels.descending(10.0).unwrap(), vec![9.0, 5.0, 1.0]);
     let r = clumpfind_2d(blobs2d().view(), None, &p).unwrap();

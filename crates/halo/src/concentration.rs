@@ -1,10 +1,11 @@
-//! Concentration–mass relation (`simulation.md` §4).
+//! Concentration–mass relation (`docs/methods/simulation.md` §4).
 
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Error, Result};
 
 /// The project's non-linear mass M* in h⁻¹ M☉: δ_c(0)/σ(M*) = 1 for the z = 0 EH98 no-wiggle
-/// spectrum with σ8 = 0.80, n_s = 0.96, Ω_b = 0.044 (`simulation.md` §4, a documented constant).
+/// spectrum with σ8 = 0.80, n_s = 0.96, Ω_b = 0.044 (`docs/methods/simulation.md` §4, a documented
+/// constant).
 pub const M_STAR_PAPER: f64 = 2_804_142_842_187.479_5;
 
 /// Power-law concentration c(M, z) = c0/(1+z) · (M/M*)^{−β} (Coupon et al. 2012 form, as in
@@ -103,12 +104,7 @@ mod tests {
 
     #[test]
     fn concentrations_match_the_reference_table() {
-        let text = std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/reference/simulation_values.json"
-        ))
-        .unwrap();
-        let r: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let r = wlmap_testdata::reference_json("simulation_values.json");
         let c = &r["concentration"];
         let model = ConcentrationModel::default();
         assert_eq!(model.m_star, c["Mstar_h-1Msun"].as_f64().unwrap());

@@ -10,9 +10,9 @@ use crate::ks_params::{border_name, nyquist_name, placement_name, KsParams};
 use crate::smoothed_noise::smoothed_noise_factor;
 use crate::NAME;
 
-/// Kaiser–Squires inversion followed by Gaussian smoothing (`reconstruction-2d.md` §2–§3): the
-/// baseline 2D mass map κ = G_σ * κ_E,KS, with the smoothed B mode and the exact pixel noise σ
-/// of the map for white shear noise.
+/// Kaiser–Squires inversion followed by Gaussian smoothing (`docs/methods/reconstruction-2d.md`
+/// §2–§3): the baseline 2D mass map κ = G_σ * κ_E,KS, with the smoothed B mode and the exact pixel
+/// noise σ of the map for white shear noise.
 ///
 /// ```
 /// use wlmap_core::{Cosmology, Grid, Reconstructor, RedshiftBin, Survey};
@@ -122,15 +122,16 @@ impl Documented for KsGaussian {
                 name: "smoothing_arcmin",
                 default: "2.0".into(),
                 unit: "arcmin",
-                help: "Gaussian σ of the smoothing kernel exp(-r²/2σ²), > 0 and ≤ the map size; \
-                       default 2′ (2 pixels of the paper grid) unless fwhm_arcmin is given",
+                help: "Gaussian σ of the smoothing kernel exp(-r²/2σ²), ≥ 0 and ≤ the map size \
+                       (0 = plain Kaiser–Squires, no smoothing); default 2′ (2 pixels of the \
+                       paper grid) unless fwhm_arcmin is given",
             },
             ParamDoc {
                 name: "fwhm_arcmin",
                 default: "none".into(),
                 unit: "arcmin",
                 help:
-                    "alternative to smoothing_arcmin: FWHM of the kernel (σ = FWHM/2.35482), > 0; \
+                    "alternative to smoothing_arcmin: FWHM of the kernel (σ = FWHM/2.35482), ≥ 0; \
                        giving both is an error",
             },
             ParamDoc {
@@ -224,7 +225,7 @@ mod tests {
     #[test]
     fn new_rejects_invalid_parameters() {
         assert!(KsGaussian::new(KsParams {
-            smoothing_arcmin: Some(0.0),
+            smoothing_arcmin: Some(-1.0),
             ..KsParams::default()
         })
         .is_err());
