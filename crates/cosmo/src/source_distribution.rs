@@ -31,7 +31,9 @@ impl Default for SmailNz {
 }
 
 impl SmailNz {
-    /// The paper's distribution: z0 = 1/1.4, α = 2, β = 1.5 on [0, 2].
+    /// The paper's distribution, z0 = 1/1.4, α = 2, β = 1.5, on the [0, 2] range of the reference
+    /// tables (`docs/methods/simulation.md` §7). The study's simulation uses it untruncated
+    /// (`wlmap_sim::PAPER_SOURCE_Z_MAX`).
     pub fn paper() -> Self {
         SmailNz {
             z0: 1.0 / 1.4,

@@ -7,7 +7,8 @@ use ndarray::{Array3, ArrayView3, Zip};
 use serde::{Deserialize, Serialize};
 use wlmap_core::{Error, Result};
 
-/// How the lowest κ of the mask, κ_lim, is set (`study.md` §1.1; `docs/results.md` §7).
+/// How the lowest κ of the mask, κ_lim, is set (`docs/methods/study.md` §1.1; `docs/results.md`
+/// §7).
 /// Serialised as `"floor"` / `"paper"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -1,8 +1,8 @@
 //! Median time per MRLens reconstruction on the paper geometry (64×64, 1′ pixels, 30
-//! galaxies/arcmin², σ_e = 0.25), one thread, `scales = 6`, k-sigma at k = 3, for the clean
-//! and compat presets (and compat with the clean MEM solver).
+//! galaxies/arcmin², σ_e = 0.25), one thread, `scales = 6`, k-sigma at k = 3, for the paper
+//! (default), clean and compat presets (and compat with the clean MEM solver).
 //!
-//! `cargo run --release -p wlmap-mrlens --example bench_mrlens [repeats] [clean|compat|…]`
+//! `cargo run --release -p wlmap-mrlens --example bench_mrlens [repeats] [paper|clean|compat|…]`
 
 use std::time::Instant;
 use wlmap_core::{Reconstructor, ShearMaps};
@@ -33,7 +33,14 @@ fn main() {
         .map(|r| sim.realisation(20150101, r))
         .collect();
     let configs = [
-        ("clean", MrLensParams::paper_ksigma(3.0)),
+        ("paper", MrLensParams::paper_ksigma(3.0)),
+        (
+            "clean",
+            MrLensParams {
+                preset: Preset::Clean,
+                ..MrLensParams::paper_ksigma(3.0)
+            },
+        ),
         (
             "compat",
             MrLensParams {

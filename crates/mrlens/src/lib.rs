@@ -26,9 +26,11 @@
 //! estimate (`noise_mc` draws, seed `noise_seed`; exact wherever a band does not reach the
 //! border) for the others; floored at 10% of its maximum per band; the α search measures s_b
 //! over the unmasked pixels. This general path needs `noise_level = "known"` (the per-pixel σ
-//! of the data; the clean preset's default); the compat preset's `map_std` refuses masked data.
+//! of the data; the paper and clean presets' default); the compat preset's `map_std` refuses
+//! masked data.
 //!
-//! `preset = "clean"` (default) or `"compat"` sets the eight switches of spec §5.8; each of
+//! `preset = "paper"` (default, `docs/methods/reconstruction-2d.md` §5.9), `"clean"` or
+//! `"compat"` sets the nine switches of `docs/methods/reconstruction-2d.md` §5.8–§5.9; each of
 //! them is also a key of its own that overrides the preset ([`MrLensParams`]).
 //!
 //! ```

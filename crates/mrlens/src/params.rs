@@ -74,8 +74,8 @@ pub enum ResidualUpdate {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum IsolatedCoefficients {
-    /// The MEM rule of §5.4 keeps it unchanged (|w| ≥ kσ_b), as Sparse2D does: it survives in
-    /// the map as a lone starlet atom.
+    /// The MEM rule of `docs/methods/reconstruction-2d.md` §5.4 keeps it unchanged
+    /// (|w| ≥ kσ_b), as Sparse2D does: it survives in the map as a lone starlet atom.
     #[default]
     Keep,
     /// It is treated as not significant and set to 0 in the filtered coefficients.
@@ -428,7 +428,7 @@ impl MrLensParams {
             help,
         };
         vec![
-            pd("preset", "paper".into(), "", "switch set: \"paper\" (library default, reconstruction-2d.md §5.9), \"clean\" (the default before §5.9) or \"compat\" (reproduces Sparse2D wl_t2_filter); the nine switch keys below override it one by one (their defaults are listed as paper | clean | compat)"),
+            pd("preset", "paper".into(), "", "switch set: \"paper\" (library default, docs/methods/reconstruction-2d.md §5.9), \"clean\" (the default before §5.9) or \"compat\" (reproduces Sparse2D wl_t2_filter); the nine switch keys below override it one by one (their defaults are listed as paper | clean | compat)"),
             pd("scales", d.scales.to_string(), "", "starlet bands N_s including the coarse plane (paper: 6); 2 ≤ scales, 2^(scales−1) < min(nx, ny)"),
             pd("detection", "k_sigma".into(), "", "multiresolution support rule: \"k_sigma\" (paper) or \"fdr\""),
             pd("k_sigma", d.k_sigma.to_string(), "σ", "k of the k-sigma support, same on every band (paper: 3, 3.5, 4); > 0"),

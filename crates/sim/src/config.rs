@@ -63,8 +63,9 @@ pub struct SurveyOptions {
     pub photo_z_sigma0: f64,
     /// Number of equal-count photo-z bins.
     pub source_bins: usize,
-    /// Upper end of the sources' true-redshift range (`docs/results.md` §8): n(z) is truncated
-    /// there and renormalised, the galaxy density staying `galaxies_per_arcmin2`.
+    /// Upper end of the sources' true-redshift range (default [`PAPER_SOURCE_Z_MAX`] = 4,
+    /// untruncated; `docs/results.md` §8): n(z) is cut there and renormalised, the galaxy
+    /// density staying `galaxies_per_arcmin2`.
     pub source_z_max: f64,
     /// Sub-pixel sampling.
     pub supersample: usize,
@@ -84,7 +85,7 @@ impl Default for SurveyOptions {
             sigma_e: 0.25,
             photo_z_sigma0: 0.05,
             source_bins: 30,
-            source_z_max: SmailNz::paper().z_max,
+            source_z_max: PAPER_SOURCE_Z_MAX,
             supersample: 1,
             reduced_shear: false,
             poisson_counts: false,
@@ -123,17 +124,29 @@ impl SurveyOptions {
     }
 }
 
+/// Upper end of the sources' true redshifts in the paper's protocol: the paper's
+/// n(z) ∝ z² exp[−(z/z0)^1.5] has no cut-off, and above z = 4 it holds 2.5 × 10⁻⁵ of the
+/// galaxies, so this is the untruncated distribution to that precision (`docs/results.md` §8:
+/// a cut at z = 2 removes the 5.25 % of galaxies that carry the most signal of distant
+/// clusters). [`SmailNz::paper`] keeps the [0, 2] range of the reference tables
+/// (`docs/methods/simulation.md` §7).
+pub const PAPER_SOURCE_Z_MAX: f64 = 4.0;
+
 impl SimConfig {
     /// The paper's protocol: 64 × 64 pixels of 1′, 30 galaxies/arcmin² in 30 equal-count
-    /// bins (model A), σ_e = 0.25 per component, c0 = 11, β = 0.13, WK03 virial overdensity,
-    /// pixel-centre sampling, shear (not reduced), expected counts.
+    /// bins (model A) with true redshifts up to [`PAPER_SOURCE_Z_MAX`], σ_e = 0.25 per
+    /// component, c0 = 11, β = 0.13, WK03 virial overdensity, pixel-centre sampling, shear
+    /// (not reduced), expected counts.
     pub fn paper() -> Self {
         SimConfig {
             grid: Grid::paper(),
             cosmology: Cosmology::paper(),
             sigma_e: 0.25,
             sources: Sources::Tomographic {
-                nz: SmailNz::paper(),
+                nz: SmailNz {
+                    z_max: PAPER_SOURCE_Z_MAX,
+                    ..SmailNz::paper()
+                },
                 bins: TomographyConfig::default(),
             },
             concentration: Concentration::Model(ConcentrationModel::default()),

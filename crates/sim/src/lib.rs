@@ -19,7 +19,7 @@ mod field;
 mod paper_fields;
 mod simulator;
 
-pub use config::{SimConfig, Sources, SurveyOptions};
+pub use config::{SimConfig, Sources, SurveyOptions, PAPER_SOURCE_Z_MAX};
 pub use field::FieldSpec;
 pub use paper_fields::PAPER_FIELDS;
 pub use simulator::{fixed_concentration, FieldSimulator};

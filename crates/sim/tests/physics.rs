@@ -4,6 +4,7 @@
 use ndarray::Axis;
 use serde_json::Value;
 use wlmap_core::NoiseSigma;
+use wlmap_cosmo::{SmailNz, TomographyConfig};
 use wlmap_halo::Concentration;
 use wlmap_sim::{FieldSimulator, FieldSpec, SimConfig, Sources};
 
@@ -117,8 +118,13 @@ fn tangential_shear_is_positive_around_a_halo() {
 fn projected_signal_matches_the_example_2d_values() {
     let r = reference();
     let e = &r["example_2D"];
+    // The reference values are for the [0, 2] distribution of the tables (SmailNz::paper).
     let config = SimConfig {
         concentration: Concentration::Fixed(4.0),
+        sources: Sources::Tomographic {
+            nz: SmailNz::paper(),
+            bins: TomographyConfig::default(),
+        },
         ..SimConfig::paper()
     };
     let sim = FieldSimulator::new(
@@ -126,6 +132,20 @@ fn projected_signal_matches_the_example_2d_values() {
         &FieldSpec::new(0, 2e14, 0.35, (32.0, 32.0)).unwrap(),
     )
     .unwrap();
+    // The study's sources run to z = 4: the 2D efficiency of a lens at 0.35 is higher by
+    // ⟨D_ls/D_s⟩ on [0, 4] over [0, 2] = 0.5320647 / 0.5195176 = 1.0241515 (an independent
+    // adaptive quadrature of the flat-ΛCDM distances, Ω_m = 0.264, to 1e-9); the bins'
+    // tables are good to ~1e-7.
+    let untruncated = FieldSimulator::new(
+        &SimConfig {
+            concentration: Concentration::Fixed(4.0),
+            ..SimConfig::paper()
+        },
+        &FieldSpec::new(0, 2e14, 0.35, (32.0, 32.0)).unwrap(),
+    )
+    .unwrap();
+    let ratio = untruncated.sigma_crit_inv_2d() / sim.sigma_crit_inv_2d();
+    assert!((ratio - 1.0241515).abs() < 1e-5, "efficiency ratio {ratio}");
     let sigma = sim.halo().sigma(0.5);
     let dsigma = sim.halo().delta_sigma(0.5);
     let k2d = sigma * sim.sigma_crit_inv_2d();

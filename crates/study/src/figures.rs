@@ -434,7 +434,13 @@ fn pipeline_figure(
         .get("kappa_floor")
         .and_then(|v| v.as_float())
         .unwrap_or(3e-3);
-    let mask = wlmap_detect::support_mask(rec.map.view(), support.view(), floor, None)?;
+    // The κ_lim rule of the configured detector (default "floor").
+    let rule = entry
+        .detector
+        .get("kappa_lim")
+        .and_then(|v| v.clone().try_into::<wlmap_detect::KappaLim>().ok())
+        .unwrap_or_default();
+    let mask = wlmap_detect::support_mask_with(rec.map.view(), support.view(), floor, rule, None)?;
     let masked = match &mask {
         Some(m) => m.masked.index_axis(Axis(0), 0).to_owned(),
         None => kappa.mapv(|_| f64::NAN),

@@ -3,8 +3,10 @@
 use serde::{Deserialize, Serialize};
 use wlmap_stats::Histogram;
 
-/// Number of redshift-histogram bins on [0, z_hist_max).
-pub const Z_HIST_BINS: usize = 40;
+/// Number of redshift-histogram bins on [0, z_hist_max): one per default GLIMPSE lens plane
+/// (Δz = 0.1). Finer bins than the planes leave every other bar nearly empty, because the
+/// centroid redshift of a clump one or two planes thick sits at a plane centre or edge.
+pub const Z_HIST_BINS: usize = 20;
 /// Upper edge of the redshift histograms.
 pub const Z_HIST_MAX: f64 = 2.0;
 
