@@ -31,6 +31,7 @@
 mod classify;
 mod clump;
 mod clumpfind;
+mod clumpfind_options;
 mod clumpfind_params;
 mod clumps_detector;
 mod detector;
@@ -45,6 +46,7 @@ mod support_mask;
 pub use classify::{Classified, Classifier, ClassifierParams, DetectionClass, TruthBox};
 pub use clump::{Clump, ClumpResult};
 pub use clumpfind::{clumpfind_2d, clumpfind_3d};
+pub use clumpfind_options::ClumpFindOptions;
 pub use clumpfind_params::{
     connectivity_axes, cupid_default_min_pix, CentroidWeight, ClumpFindParams, CupidChecks,
     TieBreak, Variant,

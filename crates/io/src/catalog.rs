@@ -28,6 +28,34 @@ pub struct CatalogTable {
 }
 
 impl CatalogTable {
+    /// A table of columns held in memory (e.g. numpy arrays); `label` stands for the file in
+    /// messages. Every column must have the same length.
+    pub fn from_columns(
+        label: impl Into<PathBuf>,
+        columns: Vec<(String, Vec<f64>)>,
+    ) -> Result<CatalogTable, IoError> {
+        let path = label.into();
+        let n_rows = columns.first().map_or(0, |(_, v)| v.len());
+        if let Some((name, v)) = columns.iter().find(|(_, v)| v.len() != n_rows) {
+            return Err(IoError::column(
+                &path,
+                "catalogue",
+                name,
+                format!(
+                    "has {} rows but column {} has {n_rows}",
+                    v.len(),
+                    columns[0].0
+                ),
+            ));
+        }
+        Ok(CatalogTable {
+            path,
+            n_rows,
+            available: columns.iter().map(|(n, _)| n.clone()).collect(),
+            columns,
+        })
+    }
+
     /// The values of a column that was read (name as requested, case-insensitive).
     pub fn column(&self, name: &str) -> Option<&[f64]> {
         self.columns

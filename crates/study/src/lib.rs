@@ -45,7 +45,10 @@ pub use mask_study::{
 };
 pub use merge::{merge, read_results, FieldResults, MergedResults};
 pub use paper_values::{paper_detection_rate, paper_false_detections};
-pub use report::{false_summaries, method_kinds, write_report, FalseSummary, MethodKind};
+pub use report::{
+    false_summaries, method_kinds, report_tables, write_report, DetectionRate, FalseSummary,
+    MethodKind, ReportTables,
+};
 pub use runner::{NoProgress, Progress, RunOptions, RunSummary, TaskResult};
 pub use study::{config_hash, PreparedMethod, Study, TaskId};
 pub use tally::{DetectionRecord, Tally, Z_HIST_BINS, Z_HIST_MAX};

@@ -74,6 +74,84 @@ fn fmt_opt(v: Option<f64>, digits: usize) -> String {
     v.map(|x| format!("{x:.digits$}")).unwrap_or_default()
 }
 
+/// One row of `detection_rates.csv`: a method on a field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DetectionRate {
+    /// Field id.
+    pub field: u32,
+    /// Halo virial mass (h⁻¹ M☉).
+    pub mass_msun_h: f64,
+    /// Cluster redshift.
+    pub z_cl: f64,
+    /// Method label.
+    pub method: String,
+    /// Realisations run.
+    pub realisations: u64,
+    /// Realisations in which the cluster was detected.
+    pub detected: u64,
+    /// detected / realisations.
+    pub rate: f64,
+    /// 95 % Wilson interval of the rate.
+    pub ci_low: f64,
+    /// Upper end of the interval.
+    pub ci_high: f64,
+    /// Mean number of true detections per realisation.
+    pub mean_true: f64,
+    /// False detections per reconstruction.
+    pub false_rate: f64,
+    /// False detections per reconstruction with z ≤ z_max (3D methods only).
+    pub false_rate_zcut: Option<f64>,
+    /// The paper's detection rate, where published.
+    pub paper_rate: Option<f64>,
+}
+
+/// The two tables of a report: detection rates per field and method, and the per-method
+/// summaries of the false-detection rates (what `detection_rates.csv` and
+/// `false_detections.csv` hold).
+#[derive(Debug, Clone)]
+pub struct ReportTables {
+    /// One row per field × method, fields in configuration order.
+    pub detection_rates: Vec<DetectionRate>,
+    /// One row per method (and per 3D method with the z cut).
+    pub false_detections: Vec<FalseSummary>,
+}
+
+/// The report's tables of merged results.
+pub fn report_tables(results: &MergedResults) -> Result<ReportTables, StudyError> {
+    let kinds = method_kinds(&config_of(results)?);
+    Ok(ReportTables {
+        detection_rates: detection_rates(results, &kinds),
+        false_detections: false_summaries(results, &kinds),
+    })
+}
+
+fn detection_rates(results: &MergedResults, kinds: &[MethodKind]) -> Vec<DetectionRate> {
+    let mut rows = Vec::new();
+    for f in &results.fields {
+        for (k, t) in kinds.iter().zip(&f.tallies) {
+            let (ci_low, ci_high) = wilson_interval(t.detected, t.realisations, Z_95);
+            rows.push(DetectionRate {
+                field: f.id,
+                mass_msun_h: f.mass_msun_h,
+                z_cl: f.z,
+                method: k.label.clone(),
+                realisations: t.realisations,
+                detected: t.detected,
+                rate: t.detection_rate(),
+                ci_low,
+                ci_high,
+                mean_true: t.mean_true(),
+                false_rate: t.false_rate(),
+                false_rate_zcut: k.three_d.then(|| t.false_rate_zcut()),
+                paper_rate: k
+                    .threshold
+                    .and_then(|th| paper_detection_rate(f.id, &k.name, th)),
+            });
+        }
+    }
+    rows
+}
+
 /// Writes `detection_rates.csv`, `false_detections.csv`, `figures/*.png` and `report.md` into
 /// `out`; returns the paths written.
 pub fn write_report(results: &MergedResults, out: &Path) -> Result<Vec<PathBuf>, StudyError> {
@@ -86,34 +164,24 @@ pub fn write_report(results: &MergedResults, out: &Path) -> Result<Vec<PathBuf>,
     let mut csv = String::from(
         "field,mass_msun_h,z_cl,method,realisations,detected,rate,ci_low,ci_high,mean_true,false_rate,false_rate_zcut,paper_rate\n",
     );
-    for f in &results.fields {
-        for (k, t) in kinds.iter().zip(&f.tallies) {
-            let (lo, hi) = wilson_interval(t.detected, t.realisations, Z_95);
-            let paper = k
-                .threshold
-                .and_then(|th| paper_detection_rate(f.id, &k.name, th));
-            let _ = writeln!(
-                csv,
-                "{},{:e},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{},{}",
-                f.id,
-                f.mass_msun_h,
-                f.z,
-                csv_escape(&k.label),
-                t.realisations,
-                t.detected,
-                t.detection_rate(),
-                lo,
-                hi,
-                t.mean_true(),
-                t.false_rate(),
-                if k.three_d {
-                    format!("{:.4}", t.false_rate_zcut())
-                } else {
-                    String::new()
-                },
-                fmt_opt(paper, 3)
-            );
-        }
+    for r in detection_rates(results, &kinds) {
+        let _ = writeln!(
+            csv,
+            "{},{:e},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{},{}",
+            r.field,
+            r.mass_msun_h,
+            r.z_cl,
+            csv_escape(&r.method),
+            r.realisations,
+            r.detected,
+            r.rate,
+            r.ci_low,
+            r.ci_high,
+            r.mean_true,
+            r.false_rate,
+            fmt_opt(r.false_rate_zcut, 4),
+            fmt_opt(r.paper_rate, 3)
+        );
     }
     let p = out.join("detection_rates.csv");
     write_atomic(&p, csv.as_bytes())?;

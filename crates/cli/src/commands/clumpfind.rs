@@ -21,8 +21,8 @@ use ndarray::{Array3, Axis};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use wlmap_detect::{
-    clumpfind_2d, clumpfind_3d, cupid_default_min_pix, CentroidWeight, ClumpFindParams,
-    ClumpResult, Levels, Variant,
+    clumpfind_2d, clumpfind_3d, CentroidWeight, ClumpFindOptions, ClumpFindParams, ClumpResult,
+    Levels, Variant,
 };
 
 /// Find clumps (ClumpFind / CLFIND) in a 2D map or 3D cube.
@@ -148,10 +148,9 @@ pub fn run(a: ClumpfindArgs) -> Result<()> {
 
     let cube = wlmap_io::read_array(&a.input).context("--input")?;
     let ndim = if cube.dim().0 == 1 { 2 } else { 3 };
-    wlmap_detect::connectivity_axes(a.connectivity, ndim).map_err(|e| option_error(e, explicit))?;
-
-    let params = build_params(&a, levels, ndim, &cube)?;
-    params.validate().map_err(|e| option_error(e, explicit))?;
+    let params = options(&a, levels)
+        .params(cube.view())
+        .map_err(|e| option_error(e, explicit))?;
     let result = if ndim == 2 {
         clumpfind_2d(cube.index_axis(Axis(0), 0), None, &params)
     } else {
@@ -189,87 +188,22 @@ pub fn run(a: ClumpfindArgs) -> Result<()> {
     Ok(())
 }
 
-/// The parameters of the mode (`--cupid` or project), with the overriding flags applied.
-fn build_params(
-    a: &ClumpfindArgs,
-    levels: Levels,
-    ndim: usize,
-    cube: &Array3<f64>,
-) -> Result<ClumpFindParams> {
-    let explicit = matches!(levels, Levels::Explicit(_));
-    let min_pix = match a.min_pixels {
-        Some(m) => m,
-        None if !a.cupid => {
-            // Williams' IDL defaults (docs/methods/clumpfind.md §11): 2D rejects pop < 20, 3D pop ≤
-            // 5.
-            if ndim == 2 {
-                20
-            } else {
-                6
-            }
-        }
-        None => cupid_min_pix(&levels, ndim, cube).map_err(|e| match e {
-            wlmap_core::Error::InvalidParameter { value, .. } => anyhow!(
-                "{} {value}: the default --min-pixels of --cupid (CUPID's beam-based MinPix) \
-                 needs T_low > 0; give --min-pixels",
-                if explicit { "--levels" } else { "--tlow" }
-            ),
-            other => option_error(other, explicit),
-        })?,
+/// The mode (`--cupid` or project) with the overriding flags.
+fn options(a: &ClumpfindArgs, levels: Levels) -> ClumpFindOptions {
+    let flag = |on: bool, off: bool| match (on, off) {
+        (true, _) => Some(true),
+        (_, true) => Some(false),
+        _ => None,
     };
-    let mut p = if a.cupid {
-        let mut p = ClumpFindParams::cupid(0.0, 1.0, min_pix, None);
-        p.levels = levels;
-        p
-    } else {
-        let t_low = levels.lowest();
-        if t_low <= 0.0 {
-            let opt = if explicit { "--levels" } else { "--tlow" };
-            bail!(
-                "{opt}: T_low = {t_low} must be > 0 (catalogue centroids are value-weighted); \
-                 use --cupid for background-subtracted centroids"
-            );
-        }
-        ClumpFindParams::new(levels, min_pix)
-    };
-    if let Some(s) = a.split {
-        p.variant = s.variant();
+    ClumpFindOptions {
+        levels,
+        min_pixels: a.min_pixels,
+        connectivity: a.connectivity,
+        split: a.split.map(Split::variant),
+        allow_edge: flag(a.allow_edge, a.reject_edge),
+        reject_thin: flag(a.reject_thin, a.keep_thin),
+        cupid: a.cupid,
     }
-    p.connectivity = a.connectivity;
-    if a.allow_edge {
-        p.allow_edge = true;
-    }
-    if a.reject_edge {
-        p.allow_edge = false;
-    }
-    if a.reject_thin {
-        p.reject_thin = true;
-    }
-    if a.keep_thin {
-        p.reject_thin = false;
-    }
-    Ok(p)
-}
-
-/// CUPID's beam-based MinPix for the levels this cube gets (`docs/methods/clumpfind.md` §9.1). With
-/// fewer than 2 levels below the data maximum the formula does not apply, but CUPID's configuration
-/// checks (part of the preset) reject such a run anyway, with a message naming the level
-/// option; 1 is returned as a placeholder so that those checks report it.
-fn cupid_min_pix(levels: &Levels, ndim: usize, cube: &Array3<f64>) -> wlmap_core::Result<usize> {
-    let vmax = cube
-        .iter()
-        .copied()
-        .filter(|v| v.is_finite())
-        .fold(f64::NEG_INFINITY, f64::max);
-    let descending = if vmax.is_finite() {
-        levels.descending(vmax)?
-    } else {
-        Vec::new() // no finite value: ClumpFind itself reports it
-    };
-    if descending.len() < 2 {
-        return Ok(1);
-    }
-    cupid_default_min_pix(&descending, ndim, [2.0; 3])
 }
 
 /// A library error with the parameter name replaced by the command-line option.

@@ -1,0 +1,39 @@
+//! The Rust side of the overhead benchmark (`python/bench/overhead.py`): the same
+//! `Plan::reconstruct` call timed inside Rust on data prepared once, so that the difference to
+//! a timed Python call is the cost of the Python layer (conversion, validation, result objects).
+
+use crate::errors::{core_error, guarded};
+use crate::method::PyPlan;
+use pyo3::prelude::*;
+use std::time::Instant;
+use wlmap_core::Dimensionality;
+
+/// Seconds of each of `repeats` calls of the plan's `reconstruct` on the given data, timed in
+/// Rust with the GIL released (the data are converted and validated once, before timing).
+#[pyfunction]
+#[pyo3(signature = (plan, gamma1, gamma2, repeats, noise = None))]
+pub fn rust_reconstruct_seconds(
+    py: Python<'_>,
+    plan: &PyPlan,
+    gamma1: &Bound<'_, PyAny>,
+    gamma2: &Bound<'_, PyAny>,
+    repeats: usize,
+    noise: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<f64>> {
+    let two_d = plan.dimensionality() == Dimensionality::TwoD;
+    let data = PyPlan::check_shear(plan.survey_ref(), two_d, gamma1, gamma2, noise)?;
+    data.validate().map_err(core_error)?;
+    py.detach(|| {
+        guarded(|| {
+            (0..repeats)
+                .map(|_| {
+                    let start = Instant::now();
+                    let rec = plan.plan().reconstruct(&data).map_err(core_error)?;
+                    let t = start.elapsed().as_secs_f64();
+                    std::hint::black_box(rec);
+                    Ok(t)
+                })
+                .collect()
+        })
+    })
+}
