@@ -37,12 +37,10 @@ impl CatalogTable {
         let path = label.into();
         let n_rows = columns.first().map_or(0, |(_, v)| v.len());
         if let Some((name, v)) = columns.iter().find(|(_, v)| v.len() != n_rows) {
-            return Err(IoError::column(
+            return Err(IoError::shape(
                 &path,
-                "catalogue",
-                name,
                 format!(
-                    "has {} rows but column {} has {n_rows}",
+                    "column {name} has {} rows but column {} has {n_rows}",
                     v.len(),
                     columns[0].0
                 ),
