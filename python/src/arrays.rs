@@ -7,7 +7,7 @@
 //! arrays are a `TypeError` naming the argument. Out: owned arrays are handed to numpy without a
 //! copy.
 
-use ndarray::{Array1, Array3, ArrayD, Dimension, Ix3};
+use ndarray::{Array1, Array3, ArrayD, ArrayView3, Axis, Dimension, Ix3};
 use numpy::{PyArray, PyArrayDyn, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -43,9 +43,53 @@ pub fn array_dyn(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<ArrayD<f64>> {
     Ok(ro.as_array().as_standard_layout().into_owned())
 }
 
-/// A `[plane][y][x]` cube: a 3-D array as it is, a 2-D `[y][x]` map as one plane.
+/// Calls `f` on `obj` seen as a `[plane][y][x]` float64 cube (a 2-D `[y][x]` map is one plane).
+fn with_cube_view<R>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    f: impl FnOnce(ArrayView3<'_, f64>) -> R,
+) -> PyResult<R> {
+    let a = float64_array(obj, name)?;
+    let ro = a.try_readonly()?;
+    let v = ro.as_array();
+    let v3 = match v.ndim() {
+        2 => v.insert_axis(Axis(0)).into_dimensionality::<Ix3>(),
+        3 => v.into_dimensionality::<Ix3>(),
+        n => {
+            return Err(PyValueError::new_err(format!(
+            "{name}: expected a 2-D [y][x] or 3-D [plane][y][x] array, got {n}-D with shape {:?}",
+            v.shape()
+        )))
+        }
+    }
+    .expect("dimension checked");
+    Ok(f(v3))
+}
+
+/// A `[plane][y][x]` cube: a 3-D array as it is, a 2-D `[y][x]` map as one plane (a copy).
 pub fn cube(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Array3<f64>> {
-    into_cube(array_dyn(obj, name)?, name)
+    with_cube_view(obj, name, |v| v.as_standard_layout().into_owned())
+}
+
+/// [`cube`] copied into `buffer` when it has the right shape (memory already mapped and warm:
+/// a fresh megabyte-sized allocation per call costs more in page faults than the copy itself),
+/// else into a new array.
+pub fn cube_into(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    buffer: Option<Array3<f64>>,
+) -> PyResult<Array3<f64>> {
+    with_cube_view(obj, name, |v| match buffer {
+        Some(mut b) if b.dim() == v.dim() => {
+            // A row-major source is one memcpy; `assign` walks element by element.
+            match (v.as_slice(), b.as_slice_mut()) {
+                (Some(src), Some(dst)) => dst.copy_from_slice(src),
+                _ => b.assign(&v),
+            }
+            b
+        }
+        _ => v.as_standard_layout().into_owned(),
+    })
 }
 
 /// [`cube`] of an array already converted.

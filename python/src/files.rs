@@ -127,7 +127,7 @@ pub fn write_shear(
     noise: Option<&Bound<'_, PyAny>>,
     header: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<()> {
-    let data = PyPlan::check_shear(&survey.inner, false, gamma1, gamma2, noise)?;
+    let data = PyPlan::check_shear(&survey.inner, false, gamma1, gamma2, noise, None)?;
     let file = ShearFile {
         survey: survey.inner.clone(),
         data,

@@ -43,6 +43,14 @@ fn detectors(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
     registry::detectors(py)
 }
 
+/// Test hook of the panic guard: panics inside the guard that every computation runs under, so
+/// the tests can check that a bug in the library surfaces as a `RuntimeError` rather than an
+/// abort of the interpreter.
+#[pyfunction]
+fn _panic_inside_guard(py: Python<'_>) -> PyResult<()> {
+    py.detach(|| errors::guarded(|| panic!("deliberate panic (test of the guard)")))
+}
+
 #[pymodule]
 fn _wlmap(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", wlmap_core::CODE_VERSION)?;
@@ -68,5 +76,6 @@ fn _wlmap(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::report, m)?)?;
     m.add_function(wrap_pyfunction!(study::read_results, m)?)?;
     m.add_function(wrap_pyfunction!(timing::rust_reconstruct_seconds, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_inside_guard, m)?)?;
     Ok(())
 }

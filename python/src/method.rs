@@ -1,7 +1,7 @@
 //! `wlmap.Method` → `Method.plan(survey)` → `Plan.reconstruct(gamma1, gamma2, noise=…)` →
 //! `Reconstruction`: the two-phase `Reconstructor` → `Plan` of the library, on numpy arrays.
 
-use crate::arrays::{array_dyn, cube, into_cube, to_numpy};
+use crate::arrays::{array_dyn, cube_into, into_cube, to_numpy};
 use crate::errors::{core_error, guarded};
 use crate::params::{kwargs_table, parameter_value};
 use crate::registry::{build_method, dimensionality_name};
@@ -11,7 +11,7 @@ use numpy::{PyArray3, PyArray4, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use wlmap_core::{
     Dimensionality, NoiseSigma, Plan, Plane, Quantity, Reconstruction, Reconstructor, ShearMaps,
     Survey,
@@ -68,6 +68,7 @@ impl PyMethod {
             inner: plan,
             method: self.inner.clone(),
             survey: s,
+            buffers: Mutex::new(Vec::new()),
         })
     }
 
@@ -93,12 +94,17 @@ fn parameters_dict<'py>(
     Ok(d)
 }
 
+/// Shear buffers a plan keeps for reuse: one pair per thread calling it at once, up to this.
+const MAX_BUFFERS: usize = 8;
+
 /// A method bound to a survey. `reconstruct` releases the GIL while it computes.
 #[pyclass(name = "Plan", module = "wlmap", frozen)]
 pub struct PyPlan {
     inner: Box<dyn Plan>,
     method: Arc<dyn Reconstructor>,
     survey: Survey,
+    /// γ1, γ2 arrays of earlier calls, reused as the destination of the next call's input copy.
+    buffers: Mutex<Vec<(Array3<f64>, Array3<f64>)>>,
 }
 
 impl PyPlan {
@@ -110,9 +116,11 @@ impl PyPlan {
         gamma1: &Bound<'_, PyAny>,
         gamma2: &Bound<'_, PyAny>,
         noise: Option<&Bound<'_, PyAny>>,
+        buffers: Option<(Array3<f64>, Array3<f64>)>,
     ) -> PyResult<ShearMaps> {
-        let g1 = cube(gamma1, "gamma1")?;
-        let g2 = cube(gamma2, "gamma2")?;
+        let (b1, b2) = buffers.unzip();
+        let g1 = cube_into(gamma1, "gamma1", b1)?;
+        let g2 = cube_into(gamma2, "gamma2", b2)?;
         if g1.dim() != g2.dim() {
             return Err(PyValueError::new_err(format!(
                 "gamma1 has shape {:?} but gamma2 has {:?}",
@@ -148,14 +156,25 @@ impl PyPlan {
     }
 
     /// Validates and reconstructs (the GIL released), as `wlmap reconstruct` does after reading
-    /// its input.
+    /// its input; the shear arrays then go back to the plan's buffers for the next call.
     pub fn run(&self, py: Python<'_>, data: ShearMaps) -> PyResult<Reconstruction> {
-        py.detach(|| {
+        let (rec, data) = py.detach(|| {
             guarded(|| {
                 data.validate().map_err(core_error)?;
-                self.inner.reconstruct(&data).map_err(core_error)
+                let rec = self.inner.reconstruct(&data).map_err(core_error)?;
+                Ok((rec, data))
             })
-        })
+        })?;
+        let mut buffers = self.buffers.lock().unwrap_or_else(|e| e.into_inner());
+        if buffers.len() < MAX_BUFFERS {
+            buffers.push((data.gamma1, data.gamma2));
+        }
+        Ok(rec)
+    }
+
+    /// A pair of shear buffers from earlier calls, if one is free.
+    fn take_buffers(&self) -> Option<(Array3<f64>, Array3<f64>)> {
+        self.buffers.lock().unwrap_or_else(|e| e.into_inner()).pop()
     }
 
     /// The Rust plan (for the overhead benchmark).
@@ -240,7 +259,8 @@ impl PyPlan {
         noise: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyReconstruction> {
         let two_d = self.dimensionality() == Dimensionality::TwoD;
-        let data = PyPlan::check_shear(&self.survey, two_d, gamma1, gamma2, noise)?;
+        let buffers = self.take_buffers();
+        let data = PyPlan::check_shear(&self.survey, two_d, gamma1, gamma2, noise, buffers)?;
         let rec = self.run(py, data)?;
         PyReconstruction::new(
             py,

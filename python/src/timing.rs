@@ -21,17 +21,17 @@ pub fn rust_reconstruct_seconds(
     noise: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Vec<f64>> {
     let two_d = plan.dimensionality() == Dimensionality::TwoD;
-    let data = PyPlan::check_shear(plan.survey_ref(), two_d, gamma1, gamma2, noise)?;
+    let data = PyPlan::check_shear(plan.survey_ref(), two_d, gamma1, gamma2, noise, None)?;
     data.validate().map_err(core_error)?;
     py.detach(|| {
         guarded(|| {
             (0..repeats)
                 .map(|_| {
+                    // The result is dropped inside the timing, as a caller's would be (the
+                    // Python call's result is freed at the end of its statement too).
                     let start = Instant::now();
-                    let rec = plan.plan().reconstruct(&data).map_err(core_error)?;
-                    let t = start.elapsed().as_secs_f64();
-                    std::hint::black_box(rec);
-                    Ok(t)
+                    std::hint::black_box(plan.plan().reconstruct(&data).map_err(core_error)?);
+                    Ok(start.elapsed().as_secs_f64())
                 })
                 .collect()
         })

@@ -186,3 +186,12 @@ def test_study_configuration_errors_name_the_key(tmp_path):
         wlmap.study(preset="quick", out=tmp_path / "o", shard="3/2")
     with pytest.raises(ValueError, match="unknown preset|nosuch"):
         wlmap.study(preset="nosuch", out=tmp_path / "o")
+
+
+def test_a_panic_in_the_library_is_a_runtime_error_not_an_abort():
+    from wlmap import _wlmap
+
+    with pytest.raises(RuntimeError, match="internal error in wlmap.*deliberate panic"):
+        _wlmap._panic_inside_guard()
+    # The interpreter and the package still work afterwards.
+    assert wlmap.simulate(field=1, noiseless=True).gamma1.shape == (30, 64, 64)

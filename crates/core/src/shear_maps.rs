@@ -151,6 +151,15 @@ impl ShearMaps {
             NoiseSigma::PerBin(_) => None,
         };
         if let (Some(g1), Some(g2)) = (g1, g2) {
+            // A branch-free screen first (it vectorises; NaN fails `<=`): the common case, every
+            // value in bounds, costs a fraction of the locating loop below.
+            let in_bounds = |v: &[f64]| {
+                v.chunks(256)
+                    .all(|c| c.iter().fold(true, |ok, x| ok & (x.abs() <= MAX_ABS_SHEAR)))
+            };
+            if in_bounds(g1) && in_bounds(g2) {
+                return Ok(());
+            }
             for (i, (a, b)) in g1.iter().zip(g2).enumerate() {
                 // One comparison per value in the common case: NaN fails `<=`.
                 if !(a.abs() <= MAX_ABS_SHEAR && b.abs() <= MAX_ABS_SHEAR) {
